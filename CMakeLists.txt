@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.20)
+project(rbcflow VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RBC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RBC_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+
+# ---- dependencies (Debian packages; see scripts/install-deps.sh) ----
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt CONFIG REQUIRED)
+find_package(CGAL CONFIG REQUIRED)
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+include(cmake/Gmsh.cmake)
+
+# ---- version string recorded in every output ----
+find_package(Git QUIET)
+set(RBC_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE RBC_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+  if(NOT RBC_GIT_DESCRIBE)
+    set(RBC_GIT_DESCRIBE "unknown")
+  endif()
+endif()
+configure_file(common/src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+
+add_subdirectory(common)
+add_subdirectory(shapegen)
+add_subdirectory(flowsolver)
+
+if(RBC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(RBC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,42 @@
+#pragma once
+// Deformation measures reported by both tools (MODEL.md section 1).
+#include <Eigen/Dense>
+#include <vector>
+
+#include "rbc/mesh.hpp"
+
+namespace rbc {
+
+Eigen::Vector3d centroid(ConstPointsRef x);
+// max(x . d) - min(x . d), d normalised inside.
+double extent(ConstPointsRef x, const Eigen::Vector3d& dir);
+// Extent along `flow` over extent along `transverse` (shear flow DI).
+double deformation_index(ConstPointsRef x, const Eigen::Vector3d& flow,
+                         const Eigen::Vector3d& transverse);
+// Capillary DI: extent along `axis` over the largest extent perpendicular to it (sampled
+// every 1 degree in the transverse plane).
+double capillary_deformation_index(ConstPointsRef x, const Eigen::Vector3d& axis);
+double largest_transverse_extent(ConstPointsRef x, const Eigen::Vector3d& axis);
+
+// E_b / K_b = 1/2 sum_edges L tan^2((theta - theta_rest)/2), a length (um).
+double normalized_bending_energy(const Topology& t, ConstPointsRef x,
+                                 const std::vector<double>& rest_angle);
+
+// Shape of a disc-like cell, measured along its symmetry axis (the principal axis with the
+// smallest extent) by casting lines parallel to the axis through the surface mesh.
+struct DiscShape {
+  Eigen::Vector3d center, axis;
+  double diameter = 0;                // 2 x mean outer radius
+  double outer_radius_variation = 0;  // (max - min) / mean of the outer radius around the axis
+  double max_thickness = 0;
+  double center_thickness = 0;
+  double dimple_top = 0;     // top face: max height - height at the axis (from rim mid-plane)
+  double dimple_bottom = 0;  // bottom face, mirrored
+  double mirror_mismatch = 0;  // max |top height(r) - bottom height(r)| over the profile
+  std::vector<double> r, top, bottom;  // profile: face heights above/below rim mid-plane
+  // MODEL.md / issue criteria for the biconcave discocyte.
+  bool is_biconcave() const;
+};
+DiscShape analyse_disc(const Topology& t, ConstPointsRef x);
+
+}  // namespace rbc

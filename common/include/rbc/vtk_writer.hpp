@@ -1,0 +1,35 @@
+#pragma once
+// ParaView output: binary (appended, zlib) .vtp surfaces and .vtu point clouds from one list
+// of named fields, plus .pvd time indexes. Written atomically.
+#include <string>
+#include <vector>
+
+#include "rbc/mesh.hpp"
+
+namespace rbc::vtk {
+
+struct Field {
+  std::string name;
+  int components;             // 1 or 3
+  std::vector<double> data;   // size = components * count
+};
+
+struct Metadata {  // stored as VTK field data: traceability
+  std::string version, config_toml;
+  double time = 0;  // simulated time (us), 0 for static outputs
+};
+
+void write_surface(const std::string& path, const Topology& topo, ConstPointsRef x,
+                   const std::vector<Field>& point_fields, const std::vector<Field>& cell_fields,
+                   const Metadata& meta);
+
+void write_points(const std::string& path, ConstPointsRef x, const std::vector<Field>& point_fields,
+                  const Metadata& meta);
+
+struct PvdEntry {
+  double time;
+  std::string file;  // relative to the .pvd
+};
+void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
+
+}  // namespace rbc::vtk

@@ -1,0 +1,146 @@
+#include "rbc/measures.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "rbc/geometry.hpp"
+
+namespace rbc {
+
+Eigen::Vector3d centroid(ConstPointsRef x) { return x.rowwise().mean(); }
+
+double extent(ConstPointsRef x, const Eigen::Vector3d& dir) {
+  const Eigen::RowVectorXd p = dir.normalized().transpose() * x;
+  return p.maxCoeff() - p.minCoeff();
+}
+
+double deformation_index(ConstPointsRef x, const Eigen::Vector3d& flow,
+                         const Eigen::Vector3d& transverse) {
+  return extent(x, flow) / extent(x, transverse);
+}
+
+double largest_transverse_extent(ConstPointsRef x, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d a = axis.normalized();
+  Eigen::Vector3d u = a.unitOrthogonal(), v = a.cross(u);
+  double best = 0;
+  for (int deg = 0; deg < 180; ++deg) {
+    const double t = deg * std::numbers::pi / 180.0;
+    best = std::max(best, extent(x, std::cos(t) * u + std::sin(t) * v));
+  }
+  return best;
+}
+
+double capillary_deformation_index(ConstPointsRef x, const Eigen::Vector3d& axis) {
+  return extent(x, axis) / largest_transverse_extent(x, axis);
+}
+
+double normalized_bending_energy(const Topology& t, ConstPointsRef x,
+                                 const std::vector<double>& rest_angle) {
+  double s = 0;
+  for (size_t e = 0; e < t.hinges.size(); ++e) {
+    const Hinge& h = t.hinges[e];
+    const double L = (x.col(h.j) - x.col(h.i)).norm();
+    const double tn = std::tan(0.5 * (geom::hinge_angle(h, x) - rest_angle[e]));
+    s += L * tn * tn;
+  }
+  return 0.5 * s;
+}
+
+namespace {
+
+// Heights (along the axis) where the line through `p` along `a` crosses the mesh.
+std::vector<double> crossings(const Topology& t, ConstPointsRef x, const Eigen::Vector3d& p,
+                              const Eigen::Vector3d& a) {
+  std::vector<double> hs;
+  for (const auto& tr : t.triangles) {
+    // Moller-Trumbore
+    const Eigen::Vector3d v0 = x.col(tr[0]), e1 = x.col(tr[1]) - v0, e2 = x.col(tr[2]) - v0;
+    const Eigen::Vector3d pv = a.cross(e2);
+    const double det = e1.dot(pv);
+    if (std::abs(det) < 1e-14) continue;
+    const Eigen::Vector3d tv = p - v0;
+    const double u = tv.dot(pv) / det;
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = tv.cross(e1);
+    const double v = a.dot(q) / det;
+    if (v < 0 || u + v > 1) continue;
+    hs.push_back(e2.dot(q) / det);
+  }
+  return hs;
+}
+
+}  // namespace
+
+DiscShape analyse_disc(const Topology& t, ConstPointsRef x) {
+  DiscShape d;
+  d.center = centroid(x);
+  const Points y = x.colwise() - d.center;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(y * y.transpose());
+  d.axis = es.eigenvectors().col(0);  // smallest spread: the disc's symmetry axis
+  const Eigen::Vector3d u = d.axis.unitOrthogonal(), v = d.axis.cross(u);
+
+  // Outer radius around the axis, in 36 sectors.
+  constexpr int kSectors = 36;
+  std::vector<double> rmax(kSectors, 0.0);
+  for (int i = 0; i < y.cols(); ++i) {
+    const double px = y.col(i).dot(u), py = y.col(i).dot(v);
+    const double phi = std::atan2(py, px) + std::numbers::pi;
+    const int s = std::min(kSectors - 1, static_cast<int>(phi / (2 * std::numbers::pi) * kSectors));
+    rmax[s] = std::max(rmax[s], std::hypot(px, py));
+  }
+  const auto [mn, mx] = std::minmax_element(rmax.begin(), rmax.end());
+  double mean = 0;
+  for (double r : rmax) mean += r;
+  mean /= kSectors;
+  d.diameter = 2 * mean;
+  d.outer_radius_variation = (*mx - *mn) / mean;
+
+  // Profile: lines parallel to the axis at radius r, averaged over 16 azimuths.
+  constexpr int kAzimuths = 16;
+  const double dr = 0.05;
+  for (double r = 0.0; r < *mn; r += dr) {
+    double top = 0, bot = 0;
+    int n = 0;
+    for (int k = 0; k < (r == 0.0 ? 1 : kAzimuths); ++k) {
+      const double phi = 2 * std::numbers::pi * k / kAzimuths;
+      const Eigen::Vector3d p = d.center + r * (std::cos(phi) * u + std::sin(phi) * v);
+      const auto hs = crossings(t, x, p, d.axis);
+      if (hs.size() < 2) continue;
+      top += *std::max_element(hs.begin(), hs.end());
+      bot += *std::min_element(hs.begin(), hs.end());
+      ++n;
+    }
+    if (n == 0) continue;
+    d.r.push_back(r);
+    d.top.push_back(top / n);
+    d.bottom.push_back(bot / n);
+  }
+  if (d.r.empty()) return d;
+  // Rim = radius of largest thickness; its mid-plane is the reference height.
+  size_t rim = 0;
+  for (size_t i = 0; i < d.r.size(); ++i) {
+    if (d.top[i] - d.bottom[i] > d.top[rim] - d.bottom[rim]) rim = i;
+  }
+  const double mid = 0.5 * (d.top[rim] + d.bottom[rim]);
+  for (size_t i = 0; i < d.r.size(); ++i) {
+    d.top[i] -= mid;
+    d.bottom[i] = mid - d.bottom[i];  // mirrored: positive height below the mid-plane
+  }
+  d.max_thickness = d.top[rim] + d.bottom[rim];
+  d.center_thickness = d.top[0] + d.bottom[0];
+  d.dimple_top = *std::max_element(d.top.begin(), d.top.end()) - d.top[0];
+  d.dimple_bottom = *std::max_element(d.bottom.begin(), d.bottom.end()) - d.bottom[0];
+  for (size_t i = 0; i < d.r.size(); ++i)
+    d.mirror_mismatch = std::max(d.mirror_mismatch, std::abs(d.top[i] - d.bottom[i]));
+  return d;
+}
+
+bool DiscShape::is_biconcave() const {
+  return !r.empty() && outer_radius_variation < 0.03 && center_thickness < 0.6 * max_thickness &&
+         dimple_top >= 0.2 && dimple_bottom >= 0.2 && mirror_mismatch <= 0.1;
+}
+
+}  // namespace rbc

@@ -1,0 +1,165 @@
+#include "rbc/membrane_file.hpp"
+
+#include <ctime>
+
+#include "rbc/h5.hpp"
+#include "rbc/units.hpp"
+
+namespace rbc {
+namespace {
+
+std::vector<double> flatten(const Points& x) {
+  std::vector<double> v(x.size());
+  for (int i = 0; i < x.cols(); ++i)
+    for (int c = 0; c < 3; ++c) v[3 * i + c] = x(c, i);
+  return v;
+}
+
+Points unflatten(const std::vector<double>& v) {
+  Points x(3, v.size() / 3);
+  for (int i = 0; i < x.cols(); ++i)
+    for (int c = 0; c < 3; ++c) x(c, i) = v[3 * i + c];
+  return x;
+}
+
+std::string now_iso() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+}  // namespace
+
+void write_membrane_file(const std::string& path, const MembraneFileData& d) {
+  using namespace units;
+  io::AtomicFile af(path);
+  {
+    auto f = h5::File::create(af.tmp_path());
+    f.attr("schema", std::string(kMembraneSchema));
+    f.attr("schema_version", kMembraneSchemaVersion);
+    f.attr("program", d.program);
+    f.attr("version", d.version);
+    f.attr("config", d.config_toml);
+    f.attr("created", now_iso());
+
+    auto mesh = f.create_group("mesh");
+    mesh.write("positions", flatten(d.rest), 3, "um");
+    mesh.write("sphere_positions", flatten(d.sphere), 3, "um");
+    std::vector<std::int64_t> tri, spr, hin;
+    for (const auto& t : d.topo.triangles) tri.insert(tri.end(), t.begin(), t.end());
+    for (const auto& e : d.topo.edges) spr.insert(spr.end(), e.begin(), e.end());
+    for (const auto& h : d.topo.hinges) hin.insert(hin.end(), {h.i, h.j, h.k, h.l});
+    mesh.write("triangles", tri, 3, "1");
+    mesh.write("springs", spr, 2, "1");
+    mesh.write("hinges", hin, 4, "1");
+
+    auto ref = f.create_group("reference");
+    ref.write("spring_length", d.ref.spring_length, 0, "um");
+    ref.write("triangle_area", d.ref.triangle_area, 0, "um^2");
+    ref.write("rest_angle", d.ref.rest_angle, 0, "rad");
+    ref.attr("A0_um2", d.ref.A0);
+    ref.attr("V0_um3", d.ref.V0);
+    ref.attr("radius_um", d.radius);
+    ref.attr("reduced_volume", d.reduced_volume);
+
+    auto mod = f.create_group("moduli");
+    mod.attr("bending", to_string(d.moduli.bending));
+    mod.attr("K_S_N_per_m", d.moduli.K_S / N_per_m);
+    mod.attr("K_B_N", d.moduli.K_B / N);
+    mod.attr("K_a_N_per_m", d.moduli.K_a / N_per_m);
+    mod.attr("K_A_N_per_m", d.moduli.K_A / N_per_m);
+    mod.attr("K_V_N_per_m2", d.moduli.K_V / Pa);
+    mod.attr("kappa_per_KB_um", d.moduli.kappa_per_KB);
+    mod.attr("kappa_J", d.moduli.kappa() / J);
+
+    auto en = f.create_group("energies");
+    for (size_t i = 0; i < d.energies.names.size(); ++i)
+      en.attr(d.energies.names[i] + "_J", d.energies.values[i] / J);
+    en.attr("total_J", d.energies.total / J);
+  }
+  af.commit();
+}
+
+MembraneFileData read_membrane_file(const std::string& path) {
+  using namespace units;
+  auto f = h5::File::open_read(path);
+  if (!f.has_attr("schema") || f.attr_string("schema") != kMembraneSchema)
+    throw io::IoError(path + ": not a membrane file (attribute 'schema' is not '" +
+                      std::string(kMembraneSchema) + "')");
+  const auto ver = f.attr_int("schema_version");
+  if (ver != kMembraneSchemaVersion)
+    throw io::IoError(path + ": membrane file schema version " + std::to_string(ver) +
+                      ", this program reads version " + std::to_string(kMembraneSchemaVersion));
+  MembraneFileData d;
+  d.program = f.attr_string("program");
+  d.version = f.attr_string("version");
+  d.config_toml = f.attr_string("config");
+
+  auto mesh = f.group("mesh");
+  std::vector<size_t> dims;
+  const auto pos = mesh.read_double("positions", &dims);
+  if (dims.size() != 2 || dims[1] != 3) mesh.fail("positions must be N x 3");
+  const size_t n = dims[0];
+  d.rest = unflatten(pos);
+  const auto sph = mesh.read_double("sphere_positions", &dims);
+  if (dims.size() != 2 || dims[0] != n || dims[1] != 3) mesh.fail("sphere_positions must be N x 3");
+  d.sphere = unflatten(sph);
+  const auto tri = mesh.read_int("triangles", &dims);
+  if (dims.size() != 2 || dims[1] != 3) mesh.fail("triangles must be F x 3");
+  std::vector<Triangle> tris(dims[0]);
+  for (size_t t = 0; t < tris.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      const auto v = tri[3 * t + c];
+      if (v < 0 || v >= static_cast<std::int64_t>(n)) mesh.fail("triangle " + std::to_string(t) + " has a node index out of range");
+      tris[t][c] = static_cast<int>(v);
+    }
+  }
+  try {
+    d.topo = Topology::from_triangles(static_cast<int>(n), std::move(tris));
+  } catch (const std::exception& e) {
+    mesh.fail(std::string("triangles do not form a closed oriented surface: ") + e.what());
+  }
+  const auto spr = mesh.read_int("springs", &dims);
+  if (dims.size() != 2 || dims[0] != d.topo.edges.size()) mesh.fail("springs do not match the triangles");
+  for (size_t e = 0; e < d.topo.edges.size(); ++e)
+    if (spr[2 * e] != d.topo.edges[e][0] || spr[2 * e + 1] != d.topo.edges[e][1])
+      mesh.fail("springs do not match the triangles");
+
+  auto ref = f.group("reference");
+  d.ref.spring_length = ref.read_double("spring_length");
+  d.ref.triangle_area = ref.read_double("triangle_area");
+  d.ref.rest_angle = ref.read_double("rest_angle");
+  if (d.ref.spring_length.size() != d.topo.edges.size() || d.ref.rest_angle.size() != d.topo.edges.size())
+    ref.fail("spring_length / rest_angle must have one value per spring");
+  if (d.ref.triangle_area.size() != d.topo.triangles.size())
+    ref.fail("triangle_area must have one value per triangle");
+  d.ref.A0 = ref.attr_double("A0_um2");
+  d.ref.V0 = ref.attr_double("V0_um3");
+  d.radius = ref.attr_double("radius_um");
+  d.reduced_volume = ref.attr_double("reduced_volume");
+  if (!(d.ref.A0 > 0) || !(d.ref.V0 > 0)) ref.fail("A0 and V0 must be positive");
+
+  auto mod = f.group("moduli");
+  try {
+    d.moduli.bending = parse_bending_form(mod.attr_string("bending"));
+  } catch (const std::invalid_argument& e) {
+    mod.fail(e.what());
+  }
+  d.moduli.K_S = mod.attr_double("K_S_N_per_m") * N_per_m;
+  d.moduli.K_B = mod.attr_double("K_B_N") * N;
+  d.moduli.K_a = mod.attr_double("K_a_N_per_m") * N_per_m;
+  d.moduli.K_A = mod.attr_double("K_A_N_per_m") * N_per_m;
+  d.moduli.K_V = mod.attr_double("K_V_N_per_m2") * Pa;
+  d.moduli.kappa_per_KB = mod.attr_double("kappa_per_KB_um");
+
+  auto en = f.group("energies");
+  for (const char* name : {"stretching", "bending", "local_area", "global_area", "volume"}) {
+    d.energies.names.emplace_back(name);
+    d.energies.values.push_back(en.attr_double(std::string(name) + "_J") * J);
+  }
+  d.energies.total = en.attr_double("total_J") * J;
+  return d;
+}
+
+}  // namespace rbc

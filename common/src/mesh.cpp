@@ -1,0 +1,121 @@
+#include "rbc/mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "rbc/geometry.hpp"
+
+namespace rbc {
+
+Topology Topology::from_triangles(int num_nodes, std::vector<Triangle> triangles) {
+  Topology t;
+  t.num_nodes = num_nodes;
+  t.triangles = std::move(triangles);
+  // directed edge (a, b) -> (triangle, opposite node)
+  std::map<std::pair<int, int>, std::pair<int, int>> directed;
+  for (size_t f = 0; f < t.triangles.size(); ++f) {
+    const auto& tri = t.triangles[f];
+    for (int c = 0; c < 3; ++c) {
+      const int a = tri[c], b = tri[(c + 1) % 3], o = tri[(c + 2) % 3];
+      if (a < 0 || a >= num_nodes || a == b || b == o || a == o)
+        throw std::runtime_error("triangle " + std::to_string(f) + " has invalid node indices");
+      if (!directed.emplace(std::make_pair(a, b), std::make_pair(static_cast<int>(f), o)).second)
+        throw std::runtime_error("directed edge (" + std::to_string(a) + "," + std::to_string(b) +
+                                 ") appears twice: surface not consistently oriented or "
+                                 "not manifold");
+    }
+  }
+  for (const auto& [ab, fo] : directed) {
+    const auto [a, b] = ab;
+    if (a > b) continue;
+    const auto rev = directed.find({b, a});
+    if (rev == directed.end())
+      throw std::runtime_error("edge (" + std::to_string(a) + "," + std::to_string(b) +
+                               ") has only one triangle: surface is not closed");
+    t.edges.push_back({a, b});
+    // t1 = (a, b, k) holds the directed edge a->b; t2 = (b, a, l) holds b->a.
+    t.hinges.push_back({a, b, fo.second, rev->second.second});
+  }
+  std::vector<char> used(num_nodes, 0);
+  for (const auto& tri : t.triangles)
+    for (int v : tri) used[v] = 1;
+  if (std::find(used.begin(), used.end(), 0) != used.end())
+    throw std::runtime_error("some nodes belong to no triangle");
+  return t;
+}
+
+MeshQuality mesh_quality(const Topology& topo, ConstPointsRef x) {
+  MeshQuality q{1e300, 0.0, 0.0, 180.0};
+  for (const auto& e : topo.edges) {
+    const double L = (x.col(e[0]) - x.col(e[1])).norm();
+    q.edge_min = std::min(q.edge_min, L);
+    q.edge_max = std::max(q.edge_max, L);
+    q.edge_mean += L;
+  }
+  q.edge_mean /= static_cast<double>(topo.edges.size());
+  for (const auto& t : topo.triangles) {
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d u = x.col(t[(c + 1) % 3]) - x.col(t[c]);
+      const Eigen::Vector3d v = x.col(t[(c + 2) % 3]) - x.col(t[c]);
+      const double ang = std::atan2(u.cross(v).norm(), u.dot(v)) * 180.0 / std::numbers::pi;
+      q.min_angle_deg = std::min(q.min_angle_deg, ang);
+    }
+  }
+  return q;
+}
+
+namespace {
+
+// Fibonacci lattice: near-uniform and deterministic.
+Points fibonacci_sphere(int n) {
+  Points x(3, n);
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden * i;
+    x.col(i) << r * std::cos(phi), r * std::sin(phi), z;
+  }
+  return x;
+}
+
+// Tangential relaxation on the unit sphere: each node moves toward the centroid of its
+// neighbours (umbrella smoothing), projected back to the sphere. Evens out edge lengths.
+void relax_on_sphere(Points& x, const Topology& topo, int iterations) {
+  std::vector<std::vector<int>> nbr(x.cols());
+  for (const auto& e : topo.edges) {
+    nbr[e[0]].push_back(e[1]);
+    nbr[e[1]].push_back(e[0]);
+  }
+  Points y = x;
+  for (int it = 0; it < iterations; ++it) {
+    for (int i = 0; i < x.cols(); ++i) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int j : nbr[i]) c += x.col(j);
+      c /= static_cast<double>(nbr[i].size());
+      y.col(i) = (x.col(i) + 0.5 * (c - x.col(i))).normalized();
+    }
+    x.swap(y);
+  }
+}
+
+}  // namespace
+
+SurfaceMesh make_sphere_mesh(int num_nodes, double radius) {
+  if (num_nodes < 12) throw std::invalid_argument("sphere mesh needs at least 12 nodes");
+  if (!(radius > 0)) throw std::invalid_argument("sphere radius must be positive");
+  Points x = fibonacci_sphere(num_nodes);
+  // Relax with the hull's connectivity, re-triangulate (Delaunay on the sphere), repeat.
+  for (int round = 0; round < 3; ++round) {
+    const Topology t = Topology::from_triangles(num_nodes, convex_hull_triangles(x));
+    relax_on_sphere(x, t, 20);
+  }
+  SurfaceMesh m{Topology::from_triangles(num_nodes, convex_hull_triangles(x)), radius * x};
+  return m;
+}
+
+}  // namespace rbc

@@ -1,0 +1,1 @@
+# flowsolver: see the flowsolver issues.

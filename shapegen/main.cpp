@@ -1,0 +1,173 @@
+// shapegen: triangulated sphere -> minimised membrane energy -> biconcave rest shape.
+// Writes the membrane file (HDF5) for flowsolver, a VTK surface, the energy history and the
+// cross-section profile. See README.md.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "rbc/config.hpp"
+#include "rbc/io.hpp"
+#include "rbc/measures.hpp"
+#include "rbc/membrane_file.hpp"
+#include "rbc/units.hpp"
+#include "rbc/version.hpp"
+#include "rbc/vtk_writer.hpp"
+#include "rest_shape.hpp"
+#include "schema.hpp"
+
+namespace fs = std::filesystem;
+using namespace rbc;
+
+namespace {
+
+std::string energy_csv(const std::vector<shapegen::HistoryRow>& h, const std::string& version) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "# shapegen energy history; " << version << "; energies in J, max_force in N\n";
+  s << "evaluation,total";
+  for (const auto& n : h.front().energy.names) s << ',' << n;
+  s << ",V_over_V0,A_over_A0,max_force\n";
+  for (const auto& r : h) {
+    s << r.evaluation << ',' << r.energy.total / units::J;
+    for (double v : r.energy.values) s << ',' << v / units::J;
+    s << ',' << r.volume_ratio << ',' << r.area_ratio << ',' << r.max_force / units::N << '\n';
+  }
+  return s.str();
+}
+
+std::string profile_csv(const DiscShape& d, const std::string& label) {
+  std::ostringstream s;
+  s.precision(8);
+  s << "# " << label << "\n";
+  s << "# diameter_um=" << d.diameter << " max_thickness_um=" << d.max_thickness
+    << " center_thickness_um=" << d.center_thickness << " dimple_top_um=" << d.dimple_top
+    << " dimple_bottom_um=" << d.dimple_bottom << " mirror_mismatch_um=" << d.mirror_mismatch
+    << " outer_radius_variation=" << d.outer_radius_variation
+    << " biconcave=" << (d.is_biconcave() ? "yes" : "no") << "\n";
+  s << "r_um,top_um,bottom_um,thickness_um\n";
+  for (size_t i = 0; i < d.r.size(); ++i)
+    s << d.r[i] << ',' << d.top[i] << ',' << -d.bottom[i] << ',' << d.top[i] + d.bottom[i] << '\n';
+  return s.str();
+}
+
+int run(const config::Config& cfg) {
+  using namespace units;
+  const std::string dir = cfg.string("output.dir"), name = cfg.string("output.name");
+  if (name.empty() || name.find('/') != std::string::npos)
+    throw config::ConfigError("key 'output.name': expected a file base name without '/', got \"" + name + "\"");
+  io::ensure_writable_dir(dir);
+  const fs::path base = fs::path(dir) / name;
+
+  const int nodes = static_cast<int>(cfg.integer("mesh.nodes"));
+  const double radius = cfg.real("mesh.radius");
+  const double vred = cfg.real("membrane.reduced_volume");
+  SurfaceMesh sphere = make_sphere_mesh(nodes, radius);
+  auto topo = std::make_shared<const Topology>(sphere.topo);
+  const MeshQuality q = mesh_quality(*topo, sphere.x);
+  std::printf("mesh: %d nodes, %zu springs, %zu triangles (V-E+F = %d)\n", topo->num_nodes,
+              topo->edges.size(), topo->triangles.size(), topo->euler_characteristic());
+  std::printf("mesh: edge length min %.4f mean %.4f max %.4f um, smallest angle %.2f deg\n", q.edge_min,
+              q.edge_mean, q.edge_max, q.min_angle_deg);
+
+  MembraneModuli mod{};
+  mod.K_S = cfg.real("membrane.K_S") * N_per_m;
+  mod.K_B = cfg.real("membrane.K_B") * N;
+  mod.K_a = cfg.real("membrane.K_a") * N_per_m;
+  mod.K_A = cfg.real("membrane.K_A") * N_per_m;
+  mod.K_V = cfg.real("membrane.K_V") * Pa;
+  mod.bending = parse_bending_form(cfg.string("membrane.bending"));
+  mod.kappa_per_KB = helfrich_kappa_per_KB();
+  MembraneReference ref = MembraneReference::from_sphere(*topo, sphere.x, vred);
+  std::printf("reference: A0 = %.4f um^2, V0 = %.4f um^3, bending %s (kappa = %.4e J, c = %.5f um)\n",
+              ref.A0, ref.V0, to_string(mod.bending).c_str(), mod.kappa() / J, mod.kappa_per_KB);
+
+  Membrane membrane(topo, ref, mod);
+  shapegen::MinimizerOptions opt;
+  opt.start = cfg.string("minimizer.start");
+  opt.max_evaluations = static_cast<int>(cfg.integer("minimizer.max_evaluations"));
+  opt.ftol_rel = cfg.real("minimizer.ftol_rel");
+  opt.xtol_abs = cfg.real("minimizer.xtol_abs");
+  opt.progress_every = static_cast<int>(cfg.integer("minimizer.progress_every"));
+  const Points x0 = shapegen::initial_shape(sphere.x, opt.start, vred);
+  std::printf("minimising (NLopt LD_LBFGS) from the %s start; energies in nN um (1e-15 J)\n", opt.start.c_str());
+  auto res = shapegen::minimize_rest_shape(membrane, x0, opt, &std::cout);
+  std::printf("stopped: %s after %d evaluations, %.2f s\n", res.stop_reason.c_str(), res.evaluations, res.seconds);
+
+  // Rest shape: centre it at the origin (translation does not change any energy).
+  res.x.colwise() -= centroid(res.x);
+  const DiscShape shape = analyse_disc(*topo, res.x);
+  const auto& last = res.history.back();
+  std::printf("shape: diameter %.3f um, max thickness %.3f um, centre thickness %.3f um (ratio %.3f)\n",
+              shape.diameter, shape.max_thickness, shape.center_thickness,
+              shape.center_thickness / shape.max_thickness);
+  std::printf("shape: dimple top %.3f um, bottom %.3f um, mirror mismatch %.3f um, outer radius variation %.2f%%\n",
+              shape.dimple_top, shape.dimple_bottom, shape.mirror_mismatch, 100 * shape.outer_radius_variation);
+  std::printf("shape: V/V0 %.4f, A/A0 %.5f, max|F| %.3e N -> %s\n", last.volume_ratio, last.area_ratio,
+              last.max_force / N, shape.is_biconcave() ? "biconcave discocyte" : "NOT biconcave");
+
+  MembraneFileData d;
+  d.topo = *topo;
+  d.rest = res.x;
+  d.sphere = sphere.x;
+  d.ref = ref;
+  d.ref.rest_angle = hinge_angles(*topo, res.x);
+  d.moduli = mod;
+  d.radius = radius;
+  d.reduced_volume = vred;
+  d.energies = last.energy;
+  d.program = "shapegen";
+  d.version = version_string();
+  d.config_toml = cfg.to_toml();
+  write_membrane_file(base.string() + ".h5", d);
+
+  // VTK surface with per-node force and energy density, per-triangle area strain.
+  Points f(3, res.x.cols());
+  membrane.forces(res.x, f);
+  std::vector<double> force(f.data(), f.data() + f.size());
+  for (auto& v : force) v /= N;
+  std::vector<double> dens = membrane.node_energy_density(res.x);
+  for (auto& v : dens) v /= J / (um * um) / 1e12;  // J/m^2
+  const auto areas = triangle_areas(*topo, res.x);
+  std::vector<double> strain(areas.size());
+  for (size_t t = 0; t < areas.size(); ++t) strain[t] = areas[t] / ref.triangle_area[t] - 1.0;
+  vtk::write_surface(base.string() + ".vtp", *topo, res.x,
+                     {{"force_N", 3, force}, {"energy_density_J_per_m2", 1, dens}},
+                     {{"area_strain", 1, strain}}, {d.version, d.config_toml, 0.0});
+
+  io::write_text_file(base.string() + "_energy.csv", energy_csv(res.history, d.version));
+  io::write_text_file(base.string() + "_profile.csv",
+                      profile_csv(shape, "shapegen rest-shape profile (" + to_string(mod.bending) +
+                                             " bending); " + d.version));
+  std::printf("wrote %s.h5, %s.vtp, %s_energy.csv, %s_profile.csv\n", base.c_str(), base.c_str(),
+              base.c_str(), base.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"shapegen: minimise the spring-network membrane energy of a triangulated sphere "
+               "to the RBC rest shape.\n" + version_string()};
+  std::string config_path;
+  std::vector<std::string> overrides;
+  app.add_option("config", config_path, "TOML config file (optional: defaults otherwise)");
+  app.add_option("--set,-s", overrides, "Override a config key: --set membrane.bending=published");
+  app.set_version_flag("--version", version_string());
+  app.footer("Config keys (TOML tables = the part before the dot):\n" + shapegen::schema().help_text());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    const auto cfg = config::Config::load(shapegen::schema(), config_path, overrides);
+    return run(cfg);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shapegen: error: %s\n", e.what());
+    return 2;
+  }
+}

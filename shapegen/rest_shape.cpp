@@ -1,0 +1,108 @@
+#include "rest_shape.hpp"
+
+#include <nlopt.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+namespace rbc::shapegen {
+
+Points initial_shape(const Points& sphere, const std::string& start, double reduced_volume) {
+  Points x = sphere;
+  if (start == "oblate") {
+    x.row(2) *= reduced_volume;
+  } else if (start != "sphere") {
+    throw std::invalid_argument("unknown start shape '" + start + "'; valid: oblate, sphere");
+  }
+  return x;
+}
+
+namespace {
+
+struct Objective {
+  const Membrane* m;
+  const MinimizerOptions* opt;
+  std::ostream* out;
+  RestShapeResult* res;
+  Points f;
+  int evals = 0;
+};
+
+std::string stop_reason(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "stopval reached";
+    case nlopt::FTOL_REACHED: return "ftol_rel reached";
+    case nlopt::XTOL_REACHED: return "xtol_abs reached";
+    case nlopt::MAXEVAL_REACHED: return "max_evaluations reached";
+    case nlopt::MAXTIME_REACHED: return "max time reached";
+    default: return "nlopt result " + std::to_string(static_cast<int>(r));
+  }
+}
+
+double objective(unsigned n, const double* xv, double* grad, void* data) {
+  auto& o = *static_cast<Objective*>(data);
+  Eigen::Map<const Points> x(xv, 3, n / 3);
+  EnergyBreakdown parts;
+  const double E = o.m->forces(x, o.f, &parts);
+  if (grad) {
+    Eigen::Map<Points> g(grad, 3, n / 3);
+    g = -o.f;
+  }
+  ++o.evals;
+  const bool log = o.opt->progress_every > 0 && (o.evals == 1 || o.evals % o.opt->progress_every == 0);
+  if (log || o.evals % 50 == 1) {
+    const auto& ref = o.m->reference();
+    HistoryRow row{o.evals, parts, enclosed_volume(o.m->topology(), x) / ref.V0,
+                   surface_area(o.m->topology(), x) / ref.A0, o.f.colwise().norm().maxCoeff()};
+    o.res->history.push_back(row);
+    if (log && o.out) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf,
+                    "eval %6d  E %.6e  S %.3e  B %.3e  a %.3e  A %.3e  V %.3e  V/V0 %.5f  A/A0 %.5f  max|F| %.2e\n",
+                    row.evaluation, E, parts.values[0], parts.values[1], parts.values[2], parts.values[3],
+                    parts.values[4], row.volume_ratio, row.area_ratio, row.max_force);
+      *o.out << buf << std::flush;
+    }
+  }
+  return E;
+}
+
+}  // namespace
+
+RestShapeResult minimize_rest_shape(const Membrane& m, const Points& start,
+                                    const MinimizerOptions& opt, std::ostream* progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RestShapeResult res;
+  const unsigned n = static_cast<unsigned>(start.size());
+  Objective o{&m, &opt, progress, &res, Points(3, start.cols())};
+  nlopt::opt solver(nlopt::LD_LBFGS, n);
+  solver.set_min_objective(objective, &o);
+  solver.set_ftol_rel(opt.ftol_rel);
+  solver.set_xtol_abs(opt.xtol_abs);
+  solver.set_maxeval(opt.max_evaluations);
+  solver.set_vector_storage(20);
+  std::vector<double> x(start.data(), start.data() + n);
+  double E = 0;
+  nlopt::result r;
+  try {
+    r = solver.optimize(x, E);
+    res.stop_reason = stop_reason(r);
+  } catch (const nlopt::roundoff_limited&) {
+    // LBFGS stalled at machine precision: the minimum is as good as the arithmetic allows.
+    res.stop_reason = "roundoff limited (converged to machine precision)";
+  }
+  res.evaluations = o.evals;
+  res.x = Eigen::Map<const Points>(x.data(), 3, start.cols());
+  // Final row of the history at the returned point.
+  EnergyBreakdown parts;
+  m.forces(res.x, o.f, &parts);
+  res.history.push_back({o.evals, parts, enclosed_volume(m.topology(), res.x) / m.reference().V0,
+                         surface_area(m.topology(), res.x) / m.reference().A0,
+                         o.f.colwise().norm().maxCoeff()});
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace rbc::shapegen

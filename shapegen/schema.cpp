@@ -1,0 +1,31 @@
+#include "schema.hpp"
+
+namespace rbc::shapegen {
+
+const config::Schema& schema() {
+  using namespace config;
+  static const Schema s = [] {
+    Schema s;
+    s.add({"mesh.nodes", Type::integer, std::int64_t{954}, "", "Nodes of the triangulated sphere.", at_least(12), {}});
+    s.add({"mesh.radius", Type::real, 3.1, "um", "Radius of the initial sphere.", positive(), {}});
+    s.add({"membrane.K_S", Type::real, 1e-6, "N/m", "Spring constant (stretching/compression).", positive(), {}});
+    s.add({"membrane.K_B", Type::real, 1e-10, "N", "Bending constant (published form; helfrich uses kappa = c K_B).", positive(), {}});
+    s.add({"membrane.K_a", Type::real, 3e-3, "N/m", "Local (per-triangle) area modulus.", positive(), {}});
+    s.add({"membrane.K_A", Type::real, 2e-3, "N/m", "Global area modulus.", positive(), {}});
+    s.add({"membrane.K_V", Type::real, 50.0, "N/m^2", "Volume penalty.", positive(), {}});
+    s.add({"membrane.bending", Type::string, std::string("helfrich"), "", "Bending energy form.", {}, {"helfrich", "published"}});
+    s.add({"membrane.reduced_volume", Type::real, 0.6, "", "V0 / volume of the triangulated sphere.", in_range(0, 1, false, true), {}});
+    s.add({"minimizer.start", Type::string, std::string("oblate"), "",
+           "Start shape: the sphere squashed along z to V0 (oblate) or the sphere itself.", {}, {"oblate", "sphere"}});
+    s.add({"minimizer.max_evaluations", Type::integer, std::int64_t{50000}, "", "Energy+gradient evaluations at most.", at_least(1), {}});
+    s.add({"minimizer.ftol_rel", Type::real, 1e-13, "", "Stop when the relative energy change of an iteration is below this.", positive(), {}});
+    s.add({"minimizer.xtol_abs", Type::real, 1e-9, "um", "Stop when no node moves more than this in an iteration.", positive(), {}});
+    s.add({"minimizer.progress_every", Type::integer, std::int64_t{500}, "", "Evaluations between progress lines (0: quiet).", at_least(0), {}});
+    s.add({"output.dir", Type::string, std::string("results/s0"), "", "Output directory (created).", {}, {}});
+    s.add({"output.name", Type::string, std::string("rbc"), "", "Base name of the output files.", {}, {}});
+    return s;
+  }();
+  return s;
+}
+
+}  // namespace rbc::shapegen
