@@ -1,1 +1,17 @@
+include(GoogleTest)
 
+# Unit and regression tests of common/ and shapegen.
+add_executable(rbc_tests
+  test_mesh.cpp
+  test_membrane_terms.cpp
+  test_io.cpp)
+target_link_libraries(rbc_tests PRIVATE rbc_common shapegen_lib GTest::gtest_main hdf5::hdf5)
+gtest_discover_tests(rbc_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Validation: rest shape (slow: several full minimisations).
+add_executable(rbc_validation_tests test_rest_shape.cpp)
+target_link_libraries(rbc_validation_tests PRIVATE rbc_common shapegen_lib GTest::gtest_main)
+gtest_discover_tests(rbc_validation_tests PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
+
+add_test(NAME shapegen_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapegen_errors.sh $<TARGET_FILE:shapegen>)
+set_tests_properties(shapegen_bad_input PROPERTIES LABELS cli)

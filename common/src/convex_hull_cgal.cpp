@@ -3,6 +3,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -36,8 +37,13 @@ std::vector<Triangle> convex_hull_triangles(ConstPointsRef x) {
       if (c >= 3) throw std::runtime_error("convex hull face is not a triangle");
       t[c++] = index.at(hull.point(v));
     }
-    tris.push_back(t);  // CGAL orients hull faces outward (counter-clockwise from outside)
+    // CGAL orients hull faces outward (counter-clockwise from outside). Rotate so the
+    // smallest index comes first (orientation kept), then sort: the result does not depend on
+    // CGAL's internal (randomised) insertion order.
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    tris.push_back(t);
   }
+  std::sort(tris.begin(), tris.end());
   return tris;
 }
 

@@ -83,23 +83,31 @@ Points fibonacci_sphere(int n) {
   return x;
 }
 
-// Tangential relaxation on the unit sphere: each node moves toward the centroid of its
-// neighbours (umbrella smoothing), projected back to the sphere. Evens out edge lengths.
-void relax_on_sphere(Points& x, const Topology& topo, int iterations) {
-  std::vector<std::vector<int>> nbr(x.cols());
-  for (const auto& e : topo.edges) {
-    nbr[e[0]].push_back(e[1]);
-    nbr[e[1]].push_back(e[0]);
-  }
-  Points y = x;
+// Tangential relaxation on the unit sphere by short-range pair repulsion (a truncated
+// Thomson problem): evens out the node spacing left by the Fibonacci lattice, in particular
+// around the 12 (or more) nodes of valence 5.
+void relax_on_sphere(Points& x, int iterations) {
+  const int n = static_cast<int>(x.cols());
+  const double spacing = std::sqrt(4.0 * std::numbers::pi / n);  // mean node spacing
+  const double cutoff = 2.5 * spacing;
+  Points f(3, n);
   for (int it = 0; it < iterations; ++it) {
-    for (int i = 0; i < x.cols(); ++i) {
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int j : nbr[i]) c += x.col(j);
-      c /= static_cast<double>(nbr[i].size());
-      y.col(i) = (x.col(i) + 0.5 * (c - x.col(i))).normalized();
+    f.setZero();
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        const Eigen::Vector3d d = x.col(i) - x.col(j);
+        const double r = d.norm();
+        if (r >= cutoff) continue;
+        // soft repulsion (1/r^2 shifted to zero at the cutoff)
+        const double w = (1.0 / (r * r) - 1.0 / (cutoff * cutoff)) / r;
+        f.col(i) += w * d;
+        f.col(j) -= w * d;
+      }
     }
-    x.swap(y);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d t = f.col(i) - f.col(i).dot(x.col(i)) * x.col(i);  // tangential part
+      x.col(i) = (x.col(i) + 0.02 * spacing * spacing * spacing * t).normalized();
+    }
   }
 }
 
@@ -109,11 +117,7 @@ SurfaceMesh make_sphere_mesh(int num_nodes, double radius) {
   if (num_nodes < 12) throw std::invalid_argument("sphere mesh needs at least 12 nodes");
   if (!(radius > 0)) throw std::invalid_argument("sphere radius must be positive");
   Points x = fibonacci_sphere(num_nodes);
-  // Relax with the hull's connectivity, re-triangulate (Delaunay on the sphere), repeat.
-  for (int round = 0; round < 3; ++round) {
-    const Topology t = Topology::from_triangles(num_nodes, convex_hull_triangles(x));
-    relax_on_sphere(x, t, 20);
-  }
+  relax_on_sphere(x, 200);
   SurfaceMesh m{Topology::from_triangles(num_nodes, convex_hull_triangles(x)), radius * x};
   return m;
 }

@@ -1,0 +1,69 @@
+# Pipelines: every study from a clean machine. Never prompts; stops at the first failure.
+#   make -C pipelines demo     install what is missing, build, run the main job (S0)
+#   make -C pipelines test     install, build, run the whole test suite (ctest)
+#   make -C pipelines s0       rest shape, paper preset (954 nodes)
+#   make -C pipelines s0-quick rest shape, quick preset (600 nodes)
+#   make -C pipelines s0-published   the published bending form, for comparison
+#   make -C pipelines bench    benchmarks
+SHELL := /bin/bash
+.SHELLFLAGS := -euo pipefail -c
+.DELETE_ON_ERROR:
+.SUFFIXES:
+
+ROOT    := $(abspath $(CURDIR)/..)
+BUILD   ?= $(ROOT)/build
+RESULTS ?= $(ROOT)/results
+JOBS    ?= 2
+PYTHON  := /usr/bin/python3
+SHAPEGEN := $(BUILD)/shapegen/shapegen
+STAMP   := $(BUILD)/.deps-ok
+
+.PHONY: all demo test deps build s0 s0-quick s0-published bench clean
+
+all: demo
+
+deps: $(STAMP)
+$(STAMP): $(ROOT)/scripts/install-deps.sh
+	$(ROOT)/scripts/install-deps.sh
+	mkdir -p $(BUILD) && touch $@
+
+# Always re-run the (incremental) build so sources edits are picked up.
+build: deps
+	cmake -S $(ROOT) -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500
+
+# ---- S0 rest shape ----
+# $(1): output dir, $(2): config file, $(3): extra overrides
+define shapegen_rule
+$(1)/rbc.h5: $(2) $(SHAPEGEN) | build
+	$(SHAPEGEN) $(2) --set output.dir=$(1) $(3)
+$(1)/rbc_profile.png: $(1)/rbc.h5 $(ROOT)/scripts/plot_profile.py
+	$(PYTHON) $(ROOT)/scripts/plot_profile.py $(1)/rbc_profile.csv $(1)/rbc_energy.csv $$@
+endef
+$(eval $(call shapegen_rule,$(RESULTS)/s0,$(CURDIR)/configs/s0_paper.toml,))
+$(eval $(call shapegen_rule,$(RESULTS)/s0-quick,$(CURDIR)/configs/s0_quick.toml,))
+$(eval $(call shapegen_rule,$(RESULTS)/s0-published,$(CURDIR)/configs/s0_paper.toml,--set membrane.bending=published))
+
+$(SHAPEGEN): | build ;
+
+s0: build $(RESULTS)/s0/rbc_profile.png
+s0-quick: build $(RESULTS)/s0-quick/rbc_profile.png
+s0-published: build $(RESULTS)/s0-published/rbc_profile.png
+
+demo: s0
+	@echo ""
+	@echo "S0 rest shape done. Outputs in $(RESULTS)/s0/:"
+	@echo "  rbc.h5           membrane file (input of flowsolver; schema in README.md)"
+	@echo "  rbc.vtp          surface for ParaView (force_N, energy_density_J_per_m2, area_strain)"
+	@echo "  rbc_energy.csv   energy history of the minimisation"
+	@echo "  rbc_profile.csv  cross-section profile; rbc_profile.png its plot"
+	@echo "Open in ParaView:  paraview $(RESULTS)/s0/rbc.vtp"
+
+bench: build
+	$(BUILD)/bench/bench_membrane
+
+clean:
+	rm -rf $(RESULTS)
