@@ -16,6 +16,7 @@ add_library(rbc_common
   src/membrane/area_global.cpp
   src/membrane/volume.cpp
   src/membrane/membrane.cpp
+  src/sph/neighbours.cpp
   ${CMAKE_BINARY_DIR}/generated/version.cpp)
 target_include_directories(rbc_common PUBLIC include)
 target_link_libraries(rbc_common

@@ -1,1 +1,8 @@
-# flowsolver: see the flowsolver issues.
+add_library(flowsolver_lib
+  geometry.cpp
+  gmsh_surface.cpp
+  surface_query_cgal.cpp
+  seeding.cpp
+  sph_solver.cpp)
+target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flowsolver_lib PUBLIC rbc_common PRIVATE Gmsh::gmsh CGAL::CGAL)

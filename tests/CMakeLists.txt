@@ -15,3 +15,8 @@ gtest_discover_tests(rbc_validation_tests PROPERTIES LABELS validation DISCOVERY
 
 add_test(NAME shapegen_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapegen_errors.sh $<TARGET_FILE:shapegen>)
 set_tests_properties(shapegen_bad_input PROPERTIES LABELS cli)
+
+# SPH and flowsolver.
+add_executable(flow_tests test_sph.cpp)
+target_link_libraries(flow_tests PRIVATE flowsolver_lib GTest::gtest_main)
+gtest_discover_tests(flow_tests PROPERTIES LABELS flow DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,92 @@
+#pragma once
+// Neighbour search over plain position arrays: a cell-linked list (cells of the list radius
+// or larger, periodic axes wrapped) that gives a particle ordering by cell, and Verlet lists
+// (CSR) with a skin, rebuilt only when some particle moved more than half the skin.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rbc/sph/box.hpp"
+
+namespace rbc::sph {
+
+struct Positions {
+  std::span<const double> x, y, z;
+  size_t size() const { return x.size(); }
+};
+
+class CellGrid {
+ public:
+  // Cells at least `cell_size` wide; periodic axes need at least 3 cells.
+  CellGrid(const Box& box, double cell_size, Positions p);
+  int num_cells() const { return nc_[0] * nc_[1] * nc_[2]; }
+  int cell_of(double x, double y, double z) const;
+  // Particles sorted by cell (stable): order()[k] is the k-th particle.
+  const std::vector<std::uint32_t>& order() const { return order_; }
+  const std::vector<std::uint32_t>& cell_start() const { return start_; }  // size num_cells + 1
+  // Calls f(cell) for the 27 cells around `c` (each once, periodic wrapped).
+  template <class F>
+  void for_each_neighbour_cell(int c, F&& f) const;
+  const std::array<int, 3>& dims() const { return nc_; }
+
+ private:
+  Box box_;
+  std::array<int, 3> nc_{};
+  std::array<double, 3> lo_{}, inv_{};
+  std::vector<std::uint32_t> order_, start_;
+};
+
+// Full (both directions) Verlet lists for the particles [0, n_query) against all particles.
+class VerletList {
+ public:
+  // radius: interaction radius; skin: extra radius so the list stays valid while no particle
+  // moved more than skin / 2.
+  VerletList(double radius, double skin) : radius_(radius), skin_(skin) {}
+  // Builds from the given positions (which must be the ones the caller keeps as reference).
+  // Only particles with query[i] != 0 get a list (others get an empty one).
+  void build(const Box& box, Positions p, std::span<const std::uint8_t> query);
+  std::span<const std::uint32_t> of(size_t i) const {
+    return {idx_.data() + off_[i], idx_.data() + off_[i + 1]};
+  }
+  double radius() const { return radius_; }
+  double skin() const { return skin_; }
+  size_t pairs() const { return idx_.size(); }
+
+ private:
+  double radius_, skin_;
+  std::vector<std::uint64_t> off_;
+  std::vector<std::uint32_t> idx_;
+};
+
+// Largest minimum-image displacement between two position sets.
+double max_displacement(const Box& box, Positions a, Positions b);
+
+// ---- implementation of the template ----
+template <class F>
+void CellGrid::for_each_neighbour_cell(int c, F&& f) const {
+  const int cx = c % nc_[0], cy = (c / nc_[0]) % nc_[1], cz = c / (nc_[0] * nc_[1]);
+  for (int dz = -1; dz <= 1; ++dz) {
+    int z = cz + dz;
+    if (z < 0 || z >= nc_[2]) {
+      if (!box_.periodic[2]) continue;
+      z = (z + nc_[2]) % nc_[2];
+    }
+    for (int dy = -1; dy <= 1; ++dy) {
+      int y = cy + dy;
+      if (y < 0 || y >= nc_[1]) {
+        if (!box_.periodic[1]) continue;
+        y = (y + nc_[1]) % nc_[1];
+      }
+      for (int dx = -1; dx <= 1; ++dx) {
+        int x = cx + dx;
+        if (x < 0 || x >= nc_[0]) {
+          if (!box_.periodic[0]) continue;
+          x = (x + nc_[0]) % nc_[0];
+        }
+        f(x + nc_[0] * (y + nc_[1] * z));
+      }
+    }
+  }
+}
+
+}  // namespace rbc::sph

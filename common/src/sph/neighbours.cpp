@@ -1,0 +1,119 @@
+#include "rbc/sph/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace rbc::sph {
+
+CellGrid::CellGrid(const Box& box, double cell_size, Positions p) : box_(box) {
+  const std::span<const double> c[3] = {p.x, p.y, p.z};
+  for (int a = 0; a < 3; ++a) {
+    double lo, hi;
+    if (box.periodic[a]) {
+      lo = box.lo[a];
+      hi = box.hi[a];
+      nc_[a] = static_cast<int>(std::floor((hi - lo) / cell_size));
+      if (nc_[a] < 3)
+        throw std::invalid_argument("periodic box length " + std::to_string(hi - lo) + " along axis " +
+                                    std::to_string(a) + " is shorter than 3 neighbour cells of " +
+                                    std::to_string(cell_size));
+    } else {
+      lo = std::numeric_limits<double>::max();
+      hi = std::numeric_limits<double>::lowest();
+      for (double v : c[a]) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      if (c[a].empty()) lo = hi = 0;
+      nc_[a] = std::max(1, static_cast<int>(std::floor((hi - lo) / cell_size)) + 1);
+      hi = lo + nc_[a] * cell_size;
+    }
+    lo_[a] = lo;
+    inv_[a] = nc_[a] / (hi - lo);
+  }
+  // counting sort of the particles by cell (stable)
+  const size_t n = p.size();
+  std::vector<std::uint32_t> cell(n);
+  start_.assign(num_cells() + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    cell[i] = static_cast<std::uint32_t>(cell_of(p.x[i], p.y[i], p.z[i]));
+    ++start_[cell[i] + 1];
+  }
+  for (int k = 0; k < num_cells(); ++k) start_[k + 1] += start_[k];
+  order_.resize(n);
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (size_t i = 0; i < n; ++i) order_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+int CellGrid::cell_of(double x, double y, double z) const {
+  const double v[3] = {x, y, z};
+  int idx[3];
+  for (int a = 0; a < 3; ++a) {
+    int k = static_cast<int>(std::floor((v[a] - lo_[a]) * inv_[a]));
+    if (box_.periodic[a]) {
+      k %= nc_[a];
+      if (k < 0) k += nc_[a];
+    } else {
+      k = std::clamp(k, 0, nc_[a] - 1);
+    }
+    idx[a] = k;
+  }
+  return idx[0] + nc_[0] * (idx[1] + nc_[1] * idx[2]);
+}
+
+void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t> query) {
+  const size_t n = p.size();
+  const double rl = radius_ + skin_, rl2 = rl * rl;
+  CellGrid grid(box, rl, p);
+  const auto& order = grid.order();
+  const auto& start = grid.cell_start();
+  // Per particle, candidates from the 27 cells; two passes (count, fill) keep it parallel and
+  // deterministic: every list is in the order of the cell sort.
+  std::vector<std::uint32_t> count(n, 0);
+  auto scan = [&](size_t i, auto&& emit) {
+    const int c = grid.cell_of(p.x[i], p.y[i], p.z[i]);
+    grid.for_each_neighbour_cell(c, [&](int nc) {
+      for (std::uint32_t k = start[nc]; k < start[nc + 1]; ++k) {
+        const std::uint32_t j = order[k];
+        if (j == i) continue;
+        const double dx = box.wrap_delta(0, p.x[i] - p.x[j]);
+        const double dy = box.wrap_delta(1, p.y[i] - p.y[j]);
+        const double dz = box.wrap_delta(2, p.z[i] - p.z[j]);
+        if (dx * dx + dy * dy + dz * dz < rl2) emit(j);
+      }
+    });
+  };
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i) {
+    if (!query[i]) continue;
+    std::uint32_t m = 0;
+    scan(i, [&](std::uint32_t) { ++m; });
+    count[i] = m;
+  }
+  off_.assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count[i];
+  idx_.resize(off_[n]);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i) {
+    if (!query[i]) continue;
+    std::uint64_t w = off_[i];
+    scan(i, [&](std::uint32_t j) { idx_[w++] = j; });
+  }
+}
+
+double max_displacement(const Box& box, Positions a, Positions b) {
+  double m2 = 0;
+#pragma omp parallel for reduction(max : m2)
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double dx = box.wrap_delta(0, a.x[i] - b.x[i]);
+    const double dy = box.wrap_delta(1, a.y[i] - b.y[i]);
+    const double dz = box.wrap_delta(2, a.z[i] - b.z[i]);
+    m2 = std::max(m2, dx * dx + dy * dy + dz * dz);
+  }
+  return std::sqrt(m2);
+}
+
+}  // namespace rbc::sph

@@ -1,0 +1,195 @@
+// gmsh is used only here: the capillary as a revolved profile, and users' STL / .msh files.
+#include <gmsh.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numbers>
+#include <queue>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "geometry.hpp"
+#include "rbc/membrane_terms.hpp"
+
+namespace rbc::flow {
+namespace {
+
+// gmsh::initialize() sets OpenMP to one thread and leaves it so: restore it on exit.
+class GmshSession {
+ public:
+  GmshSession() : threads_(omp_get_max_threads()) {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::option::setNumber("General.NumThreads", 1);  // meshing with threads is not reproducible
+    gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
+  }
+  ~GmshSession() {
+    gmsh::finalize();
+    omp_set_num_threads(threads_);
+  }
+
+ private:
+  int threads_;
+};
+
+// All triangles of the current gmsh model, with node tags mapped to indices.
+void extract_triangles(Points& x, std::vector<Triangle>& tris) {
+  std::vector<std::size_t> tags;
+  std::vector<double> coord, param;
+  gmsh::model::mesh::getNodes(tags, coord, param, -1, -1, false, false);
+  std::unordered_map<std::size_t, int> index;
+  x.resize(3, static_cast<long>(tags.size()));
+  for (size_t i = 0; i < tags.size(); ++i) {
+    index[tags[i]] = static_cast<int>(i);
+    for (int c = 0; c < 3; ++c) x(c, static_cast<long>(i)) = coord[3 * i + c];
+  }
+  std::vector<std::size_t> etags, enodes;
+  gmsh::model::mesh::getElementsByType(2, etags, enodes);  // 3-node triangles
+  tris.clear();
+  for (size_t e = 0; e + 2 < enodes.size(); e += 3)
+    tris.push_back({index.at(enodes[e]), index.at(enodes[e + 1]), index.at(enodes[e + 2])});
+  if (tris.empty()) throw std::runtime_error("gmsh produced no triangles");
+}
+
+void mark_caps(WallSurface& s, double x_lo, double x_hi, double tol) {
+  s.cap.assign(s.triangles.size(), 0);
+  for (size_t t = 0; t < s.triangles.size(); ++t) {
+    bool lo = true, hi = true;
+    for (int v : s.triangles[t]) {
+      lo = lo && std::abs(s.x(0, v) - x_lo) < tol;
+      hi = hi && std::abs(s.x(0, v) - x_hi) < tol;
+    }
+    s.cap[t] = lo || hi;
+  }
+}
+
+}  // namespace
+
+WallSurface orient_closed_surface(Points x, std::vector<Triangle> tris, double merge_tol) {
+  // merge coincident nodes (STL stores each triangle's corners separately)
+  std::map<std::array<long long, 3>, int> grid;
+  std::vector<int> remap(x.cols());
+  Points y(3, x.cols());
+  int n = 0;
+  for (long i = 0; i < x.cols(); ++i) {
+    const std::array<long long, 3> key = {std::llround(x(0, i) / merge_tol), std::llround(x(1, i) / merge_tol),
+                                          std::llround(x(2, i) / merge_tol)};
+    auto [it, fresh] = grid.emplace(key, n);
+    if (fresh) y.col(n++) = x.col(i);
+    remap[i] = it->second;
+  }
+  y.conservativeResize(3, n);
+  std::vector<Triangle> t2;
+  for (auto t : tris) {
+    for (int& v : t) v = remap[v];
+    if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) t2.push_back(t);
+  }
+  // propagate a consistent orientation across shared edges (breadth first)
+  std::map<std::pair<int, int>, std::vector<int>> edge_tris;
+  for (size_t f = 0; f < t2.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = t2[f][c], b = t2[f][(c + 1) % 3];
+      edge_tris[{std::min(a, b), std::max(a, b)}].push_back(static_cast<int>(f));
+    }
+  auto has_directed = [&](const Triangle& t, int a, int b) {
+    for (int c = 0; c < 3; ++c)
+      if (t[c] == a && t[(c + 1) % 3] == b) return true;
+    return false;
+  };
+  std::vector<char> seen(t2.size(), 0);
+  for (size_t seed = 0; seed < t2.size(); ++seed) {
+    if (seen[seed]) continue;
+    seen[seed] = 1;
+    std::queue<int> q;
+    q.push(static_cast<int>(seed));
+    while (!q.empty()) {
+      const int f = q.front();
+      q.pop();
+      for (int c = 0; c < 3; ++c) {
+        const int a = t2[f][c], b = t2[f][(c + 1) % 3];
+        for (int g : edge_tris[{std::min(a, b), std::max(a, b)}]) {
+          if (g == f || seen[g]) continue;
+          if (has_directed(t2[g], a, b)) std::swap(t2[g][1], t2[g][2]);  // must hold b->a
+          seen[g] = 1;
+          q.push(g);
+        }
+      }
+    }
+  }
+  Topology topo = Topology::from_triangles(n, t2);  // throws if not closed / manifold
+  if (enclosed_volume(topo, y) < 0)
+    for (auto& t : t2) std::swap(t[1], t[2]);
+  return WallSurface{y, t2, std::vector<std::uint8_t>(t2.size(), 0)};
+}
+
+WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_size) {
+  GmshSession session;
+  gmsh::model::add("capillary");
+  namespace occ = gmsh::model::occ;
+  const auto segs = prof.segments();
+  const double L = prof.params().length;
+  // profile in the (x, y) plane, y = radius; closed by the axis segments at both ends (caps)
+  std::vector<std::pair<int, int>> curves;
+  int first = occ::addPoint(0, 0, 0);
+  int prev = occ::addPoint(0, segs.front().r0, 0);
+  curves.push_back({1, occ::addLine(first, prev)});
+  for (const auto& s : segs) {
+    const int end = occ::addPoint(s.x1, s.r1, 0);
+    if (s.arc) {
+      const int c = occ::addPoint(s.cx, s.cr, 0);
+      curves.push_back({1, occ::addCircleArc(prev, c, end)});
+    } else {
+      curves.push_back({1, occ::addLine(prev, end)});
+    }
+    prev = end;
+  }
+  const int last = occ::addPoint(L, 0, 0);
+  curves.push_back({1, occ::addLine(prev, last)});
+  gmsh::vectorpair out;
+  occ::revolve(curves, 0, 0, 0, 1, 0, 0, 2 * std::numbers::pi, out);
+  occ::removeAllDuplicates();
+  occ::synchronize();
+  gmsh::option::setNumber("Mesh.MeshSizeMax", mesh_size);
+  gmsh::option::setNumber("Mesh.MeshSizeMin", 0.25 * mesh_size);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 12);
+  gmsh::model::mesh::generate(2);
+  gmsh::model::mesh::removeDuplicateNodes();
+  Points x;
+  std::vector<Triangle> tris;
+  extract_triangles(x, tris);
+  WallSurface s = orient_closed_surface(std::move(x), std::move(tris), 1e-6 * L);
+  mark_caps(s, 0.0, L, 1e-6 * L);
+  return s;
+}
+
+WallSurface load_surface(const std::string& path, bool periodic_x) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": surface file not found");
+  GmshSession session;
+  try {
+    gmsh::open(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": gmsh cannot read it: " + e.what());
+  }
+  Points x;
+  std::vector<Triangle> tris;
+  try {
+    extract_triangles(x, tris);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  const double scale = (x.rowwise().maxCoeff() - x.rowwise().minCoeff()).norm();
+  WallSurface s;
+  try {
+    s = orient_closed_surface(std::move(x), std::move(tris), 1e-7 * scale);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": not a closed surface: " + e.what());
+  }
+  s.cap.assign(s.triangles.size(), 0);
+  if (periodic_x) mark_caps(s, s.x.row(0).minCoeff(), s.x.row(0).maxCoeff(), 1e-6 * scale);
+  return s;
+}
+
+}  // namespace rbc::flow

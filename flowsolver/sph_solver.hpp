@@ -1,0 +1,87 @@
+#pragma once
+// Weakly compressible SPH (MODEL.md section 2): continuity density with optional density
+// diffusion, per-species linear equation of state, the momentum equation of MODEL.md with
+// Morris viscosity, Adami generalised wall boundary, velocity-Verlet (kick-drift-kick)
+// integration with CFL, viscous and force time-step limits, Verlet neighbour lists with a
+// skin, particles re-sorted by cell at every list rebuild. OpenMP over particles; every sum
+// is a gather in a fixed order, so results do not depend on the thread count.
+#include <array>
+#include <functional>
+
+#include "rbc/sph/kernel.hpp"
+#include "rbc/sph/neighbours.hpp"
+#include "rbc/sph/particles.hpp"
+
+namespace rbc::flow {
+
+struct SpeciesProps {
+  double rho0 = 1.025;              // rest density (pg/um^3)
+  double mu = 1.0;                  // dynamic viscosity (kPa us = mPa s)
+  std::array<double, 3> g{0, 0, 0};  // body acceleration (um/us^2)
+};
+
+struct SphParams {
+  double dp = 0.4;       // particle spacing (um)
+  double h = 0.52;       // smoothing length (um)
+  sph::KernelType kernel = sph::KernelType::wendland_c2;
+  double c = 10.0;       // sound speed (um/us = m/s)
+  double p_background = 0.0;  // kPa
+  double delta = 0.1;    // density diffusion coefficient (0: none)
+  double cfl = 0.25;     // dt <= cfl h / (c + v_max)
+  double visc = 0.125;   // dt <= visc h^2 / nu_max
+  double force = 0.25;   // dt <= force sqrt(h / a_max)
+  double skin = 0.15;    // neighbour-list skin as a fraction of h
+  std::array<SpeciesProps, sph::kNumSpecies> species{};
+};
+
+struct StepStats {
+  double max_speed = 0, max_accel = 0, max_density_error = 0;
+  bool finite = true;
+};
+
+class SphSolver {
+ public:
+  SphSolver(sph::ParticleSet& p, const sph::Box& box, const SphParams& prm);
+
+  // Build the neighbour lists (without re-sorting when `from_reference` is set: used after a
+  // checkpoint is loaded, so the lists are those of the uninterrupted run) and compute the
+  // accelerations of the current state.
+  void initialize(bool from_reference);
+  // Advances by one time step (chosen from the current state). Returns dt.
+  double step();
+
+  // Called after each drift, before forces: sets fx, fy, fz (e.g. membrane forces).
+  std::function<void(sph::ParticleSet&)> external_forces;
+  // Called after every re-sort with the permutation applied (new[k] = old[order[k]]).
+  std::function<void(const std::vector<std::uint32_t>&)> on_reorder;
+
+  double time = 0;
+  long steps = 0;
+  long rebuilds = 0;
+  double next_dt() const { return dt_; }
+  const StepStats& stats() const { return stats_; }
+  const SphParams& params() const { return prm_; }
+  const sph::Box& box() const { return box_; }
+  double pressure_of(double rho, std::uint8_t species) const {
+    return prm_.c * prm_.c * (rho - prm_.species[species].rho0) + prm_.p_background;
+  }
+
+ private:
+  void rebuild(bool sort);
+  void compute_forces();
+  void wall_boundary();
+  void fluid_rates();
+  double choose_dt();
+
+  sph::ParticleSet& p_;
+  sph::Box box_;
+  SphParams prm_;
+  sph::Kernel kernel_;
+  sph::VerletList list_;
+  std::vector<std::uint8_t> query_;
+  StepStats stats_;
+  double dt_ = 0;
+  std::array<bool, sph::kNumSpecies> present_{};
+};
+
+}  // namespace rbc::flow

@@ -1,0 +1,244 @@
+// SPH building blocks and analytic flows between plates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "rbc/sph/kernel.hpp"
+#include "rbc/sph/neighbours.hpp"
+#include "rbc/sph/particles.hpp"
+#include "seeding.hpp"
+#include "sph_solver.hpp"
+
+using namespace rbc;
+using namespace rbc::sph;
+
+class KernelTest : public ::testing::TestWithParam<KernelType> {};
+
+TEST_P(KernelTest, NormalisedAndGradientConsistent) {
+  const Kernel k(GetParam(), 0.65);
+  // integral of W over the support = 1 (radial quadrature)
+  const int n = 20000;
+  const double R = k.support();
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const double r = (i + 0.5) * R / n;
+    s += 4 * std::numbers::pi * r * r * k.W(r) * R / n;
+  }
+  EXPECT_NEAR(s, 1.0, 1e-6);
+  // W'(r)/r against finite differences of W
+  for (double r = 0.01; r < R; r += 0.037) {
+    const double fd = (k.W(r + 1e-7) - k.W(r - 1e-7)) / 2e-7;
+    EXPECT_NEAR(k.grad_factor(r) * r, fd, 1e-6 * std::abs(k.W(0)) / k.h()) << "r=" << r;
+  }
+  EXPECT_EQ(k.W(R), 0.0);
+  EXPECT_EQ(k.grad_factor(R), 0.0);
+  // lattice sum: sum_j V W_ij ~ 1 and sum_j V grad W_ij = 0 on a full lattice (h = 1.3 dp)
+  const double dp = 0.5;
+  const Kernel kl(GetParam(), 1.3 * dp);
+  double sum = 0;
+  double gx = 0;
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -6; j <= 6; ++j)
+      for (int l = -6; l <= 6; ++l) {
+        const double x = i * dp + 0.1 * dp, y = j * dp, z = l * dp;
+        const double r = std::sqrt(x * x + y * y + z * z);
+        sum += dp * dp * dp * kl.W(r);
+        gx += dp * dp * dp * x * kl.grad_factor(r);
+      }
+  EXPECT_NEAR(sum, 1.0, 0.01);
+  EXPECT_NEAR(gx, 0.0, 0.02 / dp);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kernels, KernelTest, ::testing::Values(KernelType::wendland_c2, KernelType::cubic_spline));
+
+TEST(Neighbours, VerletListMatchesBruteForcePeriodic) {
+  std::mt19937 gen(5);
+  Box box;
+  box.lo = {0, -2, 0};
+  box.hi = {6, 3, 5};
+  box.periodic = {true, false, true};
+  std::uniform_real_distribution<double> ux(0, 6), uy(-2, 3), uz(0, 5);
+  const size_t n = 3000;
+  std::vector<double> x(n), y(n), z(n);
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = ux(gen);
+    y[i] = uy(gen);
+    z[i] = uz(gen);
+  }
+  const double r = 0.9, skin = 0.1;
+  VerletList list(r, skin);
+  std::vector<std::uint8_t> q(n, 1);
+  list.build(box, {x, y, z}, q);
+  size_t checked = 0;
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<std::uint32_t> brute;
+    for (size_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double dx = box.wrap_delta(0, x[i] - x[j]), dy = box.wrap_delta(1, y[i] - y[j]),
+                   dz = box.wrap_delta(2, z[i] - z[j]);
+      if (dx * dx + dy * dy + dz * dz < (r + skin) * (r + skin)) brute.push_back(static_cast<std::uint32_t>(j));
+    }
+    auto got = std::vector<std::uint32_t>(list.of(i).begin(), list.of(i).end());
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, brute) << "particle " << i;
+    checked += got.size();
+  }
+  EXPECT_GT(checked, n * 5);  // the test exercised real neighbourhoods
+  // wrap-around pairs are present
+  bool seam = false;
+  for (size_t i = 0; i < n && !seam; ++i)
+    for (auto j : list.of(i)) seam = seam || std::abs(x[i] - x[j]) > 3;
+  EXPECT_TRUE(seam);
+}
+
+TEST(Neighbours, CellOrderIsAPermutationSortedByCell) {
+  std::vector<double> x = {0.1, 2.5, 0.2, 1.4}, y = {0, 0, 0, 0}, z = {0, 0, 0, 0};
+  Box box;
+  box.lo = {0, -1, -1};
+  box.hi = {3, 1, 1};
+  box.periodic = {true, false, false};
+  CellGrid g(box, 1.0, {x, y, z});
+  EXPECT_EQ(g.order(), (std::vector<std::uint32_t>{0, 2, 3, 1}));
+}
+
+namespace {
+
+struct ChannelRun {
+  std::vector<double> y, u, u_exact;
+  double rel_l2 = 0;
+};
+
+// Body-force (g) and/or plate-driven (v) flow between plates at y = +-H/2.
+flow::Seeded channel(double H, double dp, double v) {
+  return flow::seed_channel({2.5, H, 2.5, v}, dp, 3, 1.025, 1.025);
+}
+
+flow::SphParams params(double dp, double g, double c) {
+  flow::SphParams p;
+  p.dp = dp;
+  p.h = 1.5 * dp;
+  p.c = c;
+  p.delta = 0.1;
+  for (auto& s : p.species) {
+    s.rho0 = 1.025;
+    s.mu = 1.0;
+    s.g = {g, 0, 0};
+  }
+  return p;
+}
+
+// Averages u_x in bins of y (one bin per lattice layer) and compares with `exact`.
+template <class Exact>
+ChannelRun profile(const ParticleSet& p, double H, double dp, Exact exact) {
+  const int ny = static_cast<int>(std::lround(H / dp));
+  std::vector<double> s(ny, 0), c(ny, 0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.is_wall(i)) continue;
+    const int b = std::clamp(static_cast<int>(std::floor((p.y[i] + 0.5 * H) / dp)), 0, ny - 1);
+    s[b] += p.vx[i];
+    c[b] += 1;
+  }
+  ChannelRun r;
+  double num = 0, den = 0;
+  for (int b = 0; b < ny; ++b) {
+    const double y = -0.5 * H + (b + 0.5) * dp;
+    r.y.push_back(y);
+    r.u.push_back(s[b] / c[b]);
+    r.u_exact.push_back(exact(y));
+    num += (r.u.back() - r.u_exact.back()) * (r.u.back() - r.u_exact.back());
+    den += r.u_exact.back() * r.u_exact.back();
+  }
+  r.rel_l2 = std::sqrt(num / den);
+  return r;
+}
+
+void run_until(flow::SphSolver& s, double t_end) {
+  while (s.time + 1e-12 < t_end) s.step();
+}
+
+}  // namespace
+
+TEST(PlanePoiseuille, TransientAndSteadyMatchAnalytic) {
+  const double H = 5.0, dp = 0.25, nu = 1.0 / 1.025;
+  const double umax = 0.01, g = 8 * nu * umax / (H * H);
+  auto seed = channel(H, dp, 0.0);
+  flow::SphSolver s(seed.particles, seed.box, params(seed.dp, g, 0.2));
+  s.initialize(false);
+  auto series = [&](double y, double t) {
+    const double yp = y + 0.5 * H;
+    double u = g / (2 * nu) * yp * (H - yp);
+    for (int n = 0; n < 200; ++n) {
+      const double k = 2 * n + 1;
+      u -= 4 * g * H * H / (nu * std::pow(std::numbers::pi * k, 3)) * std::sin(std::numbers::pi * k * yp / H) *
+           std::exp(-k * k * std::numbers::pi * std::numbers::pi * nu * t / (H * H));
+    }
+    return u;
+  };
+  const double t1 = 0.05 * H * H / nu;
+  run_until(s, t1);
+  const auto tr = profile(seed.particles, H, seed.dp, [&](double y) { return series(y, s.time); });
+  std::printf("plane Poiseuille transient t = %.3f us (0.05 H^2/nu): rel L2 %.4f\n", s.time, tr.rel_l2);
+  EXPECT_LE(tr.rel_l2, 0.05);
+  run_until(s, 1.0 * H * H / nu);
+  const auto st = profile(seed.particles, H, seed.dp, [&](double y) { return series(y, 1e9); });
+  std::printf("plane Poiseuille steady (t = H^2/nu): rel L2 %.4f, centre u %.5f (exact %.5f), steps %ld\n",
+              st.rel_l2, st.u[st.u.size() / 2], st.u_exact[st.u.size() / 2], s.steps);
+  for (size_t b = 0; b < st.y.size(); ++b) std::printf("  y %+.3f u %.6f exact %.6f ratio %.4f\n", st.y[b], st.u[b], st.u_exact[b], st.u[b] / st.u_exact[b]);
+  EXPECT_LE(st.rel_l2, 0.03);
+  EXPECT_LT(s.stats().max_density_error, 0.01);
+}
+
+TEST(Couette, LinearProfile) {
+  const double H = 5.0, dp = 0.25, nu = 1.0 / 1.025, v = 0.01;
+  auto seed = channel(H, dp, v);
+  flow::SphSolver s(seed.particles, seed.box, params(seed.dp, 0.0, 0.2));
+  s.initialize(false);
+  run_until(s, 1.0 * H * H / nu);
+  const auto st = profile(seed.particles, H, seed.dp, [&](double y) { return v * y / (0.5 * H); });
+  double maxdev = 0;
+  for (size_t b = 0; b < st.y.size(); ++b) maxdev = std::max(maxdev, std::abs(st.u[b] - st.u_exact[b]));
+  std::printf("Couette: rel L2 %.4f, max deviation %.3e of plate speed %.3e\n", st.rel_l2, maxdev, v);
+  EXPECT_LE(st.rel_l2, 0.02);
+  EXPECT_LE(maxdev, 0.02 * v);
+}
+
+TEST(PeriodicBox, MomentumConservedWithoutWalls) {
+  // fluid only, periodic in all directions, random initial velocities
+  ParticleSet p;
+  const double dp = 0.5;
+  std::mt19937 gen(11);
+  std::normal_distribution<double> nd(0, 0.01);
+  for (int k = 0; k < 10; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 10; ++i) {
+        p.add((i + 0.5) * dp, (j + 0.5) * dp, (k + 0.5) * dp, Species::plasma, 1.025 * dp * dp * dp, 1.025);
+        p.vx.back() = nd(gen);
+        p.vy.back() = nd(gen);
+        p.vz.back() = nd(gen);
+      }
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {5, 5, 5};
+  box.periodic = {true, true, true};
+  auto prm = params(dp, 0.0, 0.5);
+  prm.delta = 0.0;
+  flow::SphSolver s(p, box, prm);
+  auto momentum = [&] {
+    std::array<double, 3> P{0, 0, 0};
+    for (size_t i = 0; i < p.size(); ++i) {
+      P[0] += p.m[i] * p.vx[i];
+      P[1] += p.m[i] * p.vy[i];
+      P[2] += p.m[i] * p.vz[i];
+    }
+    return P;
+  };
+  const auto P0 = momentum();
+  double scale = 0;
+  for (size_t i = 0; i < p.size(); ++i) scale += p.m[i] * std::abs(p.vx[i]);
+  s.initialize(false);
+  for (int n = 0; n < 200; ++n) s.step();
+  const auto P1 = momentum();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(P1[a], P0[a], 1e-12 * scale) << "axis " << a;
+}
