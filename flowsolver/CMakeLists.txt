@@ -3,6 +3,11 @@ add_library(flowsolver_lib
   gmsh_surface.cpp
   surface_query_cgal.cpp
   seeding.cpp
-  sph_solver.cpp)
+  sph_solver.cpp
+  scene.cpp
+  runner.cpp)
 target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowsolver_lib PUBLIC rbc_common PRIVATE Gmsh::gmsh CGAL::CGAL)
+
+add_executable(flowsolver main.cpp)
+target_link_libraries(flowsolver PRIVATE flowsolver_lib CLI11::CLI11)

@@ -87,6 +87,21 @@ WallSurface orient_closed_surface(Points x, std::vector<Triangle> tris, double m
     for (int& v : t) v = remap[v];
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) t2.push_back(t);
   }
+  // drop nodes that belong to no triangle (gmsh's geometry points, arc centres)
+  {
+    std::vector<int> used(n, -1);
+    int m = 0;
+    for (const auto& t : t2)
+      for (int v : t)
+        if (used[v] < 0) used[v] = m++;
+    Points z(3, m);
+    for (int i = 0; i < n; ++i)
+      if (used[i] >= 0) z.col(used[i]) = y.col(i);
+    for (auto& t : t2)
+      for (int& v : t) v = used[v];
+    y = z;
+    n = m;
+  }
   // propagate a consistent orientation across shared edges (breadth first)
   std::map<std::pair<int, int>, std::vector<int>> edge_tris;
   for (size_t f = 0; f < t2.size(); ++f)

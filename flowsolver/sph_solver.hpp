@@ -22,7 +22,7 @@ struct SpeciesProps {
 
 struct SphParams {
   double dp = 0.4;       // particle spacing (um)
-  double h = 0.52;       // smoothing length (um)
+  double h = 0.52;       // smoothing length (um), 1.3 dp
   sph::KernelType kernel = sph::KernelType::wendland_c2;
   double c = 10.0;       // sound speed (um/us = m/s)
   double p_background = 0.0;  // kPa

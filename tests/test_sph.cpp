@@ -118,7 +118,7 @@ flow::Seeded channel(double H, double dp, double v) {
 flow::SphParams params(double dp, double g, double c) {
   flow::SphParams p;
   p.dp = dp;
-  p.h = 1.5 * dp;
+  p.h = 1.3 * dp;
   p.c = c;
   p.delta = 0.1;
   for (auto& s : p.species) {

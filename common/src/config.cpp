@@ -193,6 +193,11 @@ Config Config::load(const Schema& schema, const std::string& path,
   } else {
     c = from_string(schema, "", "defaults");
   }
+  c.apply_overrides(overrides);
+  return c;
+}
+
+void Config::apply_overrides(const std::vector<std::string>& overrides) {
   for (const auto& o : overrides) {
     const std::string where = "command line override '" + o + "'";
     const auto eq = o.find('=');
@@ -208,9 +213,8 @@ Config Config::load(const Schema& schema, const std::string& path,
     } catch (const toml::parse_error&) {
       v = rhs;  // a bare word: a string choice such as bending=published
     }
-    c.set(key, v, where);
+    set(key, v, where);
   }
-  return c;
 }
 
 const Value& Config::get(const std::string& key) const {

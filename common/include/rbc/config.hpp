@@ -62,6 +62,9 @@ class Config {
   static Config from_string(const Schema& schema, const std::string& toml_text,
                             const std::string& source_name);
 
+  // Applies "key=value" overrides (validated like file entries).
+  void apply_overrides(const std::vector<std::string>& overrides);
+
   double real(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;
   const std::string& string(const std::string& key) const;

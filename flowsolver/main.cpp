@@ -1,0 +1,53 @@
+// flowsolver: SPH flow in capillaries and the shear channel. See README.md.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "rbc/version.hpp"
+#include "runner.hpp"
+
+using namespace rbc;
+
+int main(int argc, char** argv) {
+  CLI::App app{"flowsolver: weakly compressible SPH flow through capillaries and the shear channel.\n" +
+               version_string()};
+  std::string scene_path, resume_path;
+  std::vector<std::string> overrides;
+  app.add_option("scene", scene_path, "TOML scene file");
+  app.add_option("--set,-s", overrides, "Override a scene key: --set sph.dp=0.5");
+  app.add_option("--resume", resume_path, "Continue from a checkpoint (only run.* keys may be overridden)");
+  app.set_version_flag("--version", version_string());
+  app.footer("Exit codes: 0 finished, 2 bad input, 3 unstable run (outputs so far are valid), "
+             "130 interrupted (checkpoint written; continue with --resume).\n\nScene keys:\n" +
+             flow::schema().help_text());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (!resume_path.empty() && !scene_path.empty())
+      throw config::ConfigError("give either a scene file or --resume, not both");
+    std::optional<flow::Runner> runner;
+    if (!resume_path.empty()) {
+      runner.emplace(flow::Runner::resume(resume_path, overrides, std::cout));
+    } else {
+      const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      runner.emplace(cfg, std::cout);
+    }
+    const auto status = runner->run();
+    if (status == flow::RunStatus::unstable) {
+      std::fprintf(stderr, "flowsolver: %s\n", runner->message().c_str());
+      return 3;
+    }
+    if (status == flow::RunStatus::interrupted) {
+      std::fprintf(stderr, "flowsolver: %s\n", runner->message().c_str());
+      return 130;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flowsolver: error: %s\n", e.what());
+    return 2;
+  }
+}

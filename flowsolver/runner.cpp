@@ -1,0 +1,364 @@
+#include "runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "rbc/h5.hpp"
+#include "rbc/io.hpp"
+#include "rbc/units.hpp"
+#include "rbc/version.hpp"
+
+namespace rbc::flow {
+namespace fs = std::filesystem;
+using namespace units;
+
+namespace {
+
+// The only process-wide state: the signal flag (a handler can do nothing else safely).
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int s) { g_signal = s; }
+
+constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
+constexpr std::int64_t kCheckpointVersion = 1;
+
+template <class T>
+std::vector<std::int64_t> to_i64(const std::vector<T>& v) {
+  return std::vector<std::int64_t>(v.begin(), v.end());
+}
+
+}  // namespace
+
+Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
+  dir_ = cfg.string("run.output_dir");
+  io::ensure_writable_dir(dir_);
+  scene_ = build_scene(cfg, true, particles_, log_);
+  setup_solver(false);
+  if (scene_.query) {
+    const Topology t = Topology::from_triangles(static_cast<int>(scene_.surface.x.cols()), scene_.surface.triangles);
+    vtk::write_surface((fs::path(dir_) / "wall.vtp").string(), t, scene_.surface.x, {},
+                       {{"cap", 1, std::vector<double>(scene_.surface.cap.begin(), scene_.surface.cap.end())}},
+                       {version_string(), cfg.to_toml(), 0.0});
+  }
+  sample();
+  write_outputs();
+}
+
+void Runner::setup_solver(bool resume) {
+  const int threads = static_cast<int>(scene_.cfg.integer("run.threads"));
+  if (threads > 0) omp_set_num_threads(threads);
+  solver_ = std::make_unique<SphSolver>(particles_, scene_.box, scene_.sph);
+  solver_->initialize(resume);
+}
+
+double Runner::kinetic_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < particles_.size(); ++i)
+    if (!particles_.is_wall(i))
+      e += 0.5 * particles_.m[i] *
+           (particles_.vx[i] * particles_.vx[i] + particles_.vy[i] * particles_.vy[i] + particles_.vz[i] * particles_.vz[i]);
+  return e;
+}
+
+double Runner::flow_rate_mean() const {
+  double q = 0;
+  for (size_t i = 0; i < particles_.size(); ++i)
+    if (!particles_.is_wall(i)) q += particles_.m[i] / particles_.rho[i] * particles_.vx[i];
+  return q / scene_.flow_length;
+}
+
+double Runner::flow_rate_section() const {
+  const double dp = scene_.sph.dp;
+  double q = 0;
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.is_wall(i)) continue;
+    const double d = scene_.box.wrap_delta(0, particles_.x[i] - scene_.section_x);
+    if (std::abs(d) < 0.5 * dp) q += particles_.m[i] / particles_.rho[i] * particles_.vx[i];
+  }
+  return q / dp;
+}
+
+size_t Runner::escaped_count() const {
+  size_t n = 0;
+#pragma omp parallel for reduction(+ : n)
+  for (size_t i = 0; i < particles_.size(); ++i)
+    if (!particles_.is_wall(i) && scene_.escaped(particles_.x[i], particles_.y[i], particles_.z[i])) ++n;
+  return n;
+}
+
+void Runner::sample() {
+  const auto& st = solver_->stats();
+  series_.time.push_back(solver_->time / ms);
+  series_.step.push_back(static_cast<double>(solver_->steps));
+  series_.dt.push_back(solver_->next_dt());
+  series_.kinetic_energy.push_back(kinetic_energy() / J);
+  series_.flow_rate_section.push_back(flow_rate_section() * ms);
+  series_.flow_rate_mean.push_back(flow_rate_mean() * ms);
+  series_.max_density_error.push_back(st.max_density_error);
+  series_.max_speed.push_back(st.max_speed);
+  const double si = scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
+                                                                : 0.1 * scene_.cfg.real("run.output_interval") * ms;
+  next_sample_ = solver_->time + si;
+}
+
+void Runner::write_series() {
+  const fs::path path = fs::path(dir_) / "flow.h5";
+  io::AtomicFile af(path);
+  {
+    auto f = h5::File::create(af.tmp_path());
+    f.attr("program", std::string("flowsolver"));
+    f.attr("version", version_string());
+    f.attr("scene", scene_.cfg.to_toml());
+    auto g = f.create_group("timeseries");
+    g.write("time", series_.time, 0, "ms");
+    g.write("step", series_.step, 0, "1");
+    g.write("dt", series_.dt, 0, "us");
+    g.write("kinetic_energy", series_.kinetic_energy, 0, "J");
+    g.write("flow_rate_section", series_.flow_rate_section, 0, "um^3/ms");
+    g.write("flow_rate_mean", series_.flow_rate_mean, 0, "um^3/ms");
+    g.write("max_density_error", series_.max_density_error, 0, "1");
+    g.write("max_speed", series_.max_speed, 0, "m/s");
+    g.attr("section_x_um", scene_.section_x);
+  }
+  af.commit();
+}
+
+void Runner::write_outputs() {
+  const size_t esc = escaped_count();
+  if (esc > 0) {
+    std::ostringstream s;
+    s << "step " << solver_->steps << " (t = " << solver_->time / ms << " ms): " << esc
+      << " fluid particles escaped the walls";
+    message_ = s.str();
+  }
+  write_series();
+  if (!scene_.cfg.boolean("run.vtk")) return;
+  const auto& p = particles_;
+  const bool moving_walls = scene_.channel && scene_.channel->plate_velocity != 0;
+  std::vector<size_t> sel;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (!p.is_wall(i) || moving_walls) sel.push_back(i);
+  Points x(3, static_cast<long>(sel.size()));
+  std::vector<double> vel(3 * sel.size()), pres(sel.size()), dens(sel.size()), spec(sel.size()), id(sel.size()), cell(sel.size());
+  for (size_t k = 0; k < sel.size(); ++k) {
+    const size_t i = sel[k];
+    x.col(static_cast<long>(k)) << p.x[i], p.y[i], p.z[i];
+    vel[3 * k] = p.vx[i];
+    vel[3 * k + 1] = p.vy[i];
+    vel[3 * k + 2] = p.vz[i];
+    pres[k] = p.p[i] / Pa;
+    dens[k] = p.rho[i] / kg_per_m3;
+    spec[k] = p.species[i];
+    id[k] = static_cast<double>(p.id[i]);
+    cell[k] = p.cell[i];
+  }
+  char name[64];
+  std::snprintf(name, sizeof name, "particles_%06ld.vtu", output_index_++);
+  vtk::write_points((fs::path(dir_) / name).string(), x,
+                    {{"velocity_m_per_s", 3, vel}, {"pressure_Pa", 1, pres}, {"density_kg_per_m3", 1, dens},
+                     {"species", 1, spec}, {"id", 1, id}, {"cell", 1, cell}},
+                    {version_string(), scene_.cfg.to_toml(), solver_->time / ms});
+  pvd_.push_back({solver_->time / ms, name});
+  vtk::write_pvd((fs::path(dir_) / "particles.pvd").string(), pvd_);
+  if (!moving_walls && output_index_ == 1) {
+    std::vector<size_t> w;
+    for (size_t i = 0; i < p.size(); ++i)
+      if (p.is_wall(i)) w.push_back(i);
+    Points xw(3, static_cast<long>(w.size()));
+    for (size_t k = 0; k < w.size(); ++k) xw.col(static_cast<long>(k)) << p.x[w[k]], p.y[w[k]], p.z[w[k]];
+    vtk::write_points((fs::path(dir_) / "wall_particles.vtu").string(), xw, {}, {version_string(), scene_.cfg.to_toml(), 0});
+  }
+  next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
+}
+
+void Runner::write_checkpoint(const std::string& path) {
+  io::AtomicFile af(path);
+  {
+    auto f = h5::File::create(af.tmp_path());
+    f.attr("schema", std::string(kCheckpointSchema));
+    f.attr("schema_version", kCheckpointVersion);
+    f.attr("version", version_string());
+    f.attr("scene", scene_.cfg.to_toml());
+    f.attr("time_us", solver_->time);
+    f.attr("steps", static_cast<std::int64_t>(solver_->steps));
+    f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
+    f.attr("output_index", static_cast<std::int64_t>(output_index_));
+    f.attr("next_output_us", next_output_);
+    f.attr("next_sample_us", next_sample_);
+    f.attr("next_checkpoint_us", next_checkpoint_);
+    std::ostringstream pvd;
+    pvd.precision(17);
+    for (const auto& e : pvd_) pvd << e.time << ' ' << e.file << '\n';
+    f.attr("pvd", pvd.str());
+    auto b = f.create_group("box");
+    b.write("lo", std::vector<double>(scene_.box.lo.begin(), scene_.box.lo.end()), 0, "um");
+    b.write("hi", std::vector<double>(scene_.box.hi.begin(), scene_.box.hi.end()), 0, "um");
+    b.write("periodic", std::vector<std::int64_t>(scene_.box.periodic.begin(), scene_.box.periodic.end()), 0, "1");
+    auto g = f.create_group("particles");
+    particles_.for_each_field([&](const char* name, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if constexpr (std::is_same_v<T, double>) g.write(name, v, 0, "internal (um, us, pg)");
+      else g.write(name, to_i64(v), 0, "1");
+    });
+    auto s = f.create_group("series");
+    s.write("time", series_.time, 0, "ms");
+    s.write("step", series_.step, 0, "1");
+    s.write("dt", series_.dt, 0, "us");
+    s.write("kinetic_energy", series_.kinetic_energy, 0, "J");
+    s.write("flow_rate_section", series_.flow_rate_section, 0, "um^3/ms");
+    s.write("flow_rate_mean", series_.flow_rate_mean, 0, "um^3/ms");
+    s.write("max_density_error", series_.max_density_error, 0, "1");
+    s.write("max_speed", series_.max_speed, 0, "m/s");
+  }
+  af.commit();
+}
+
+Runner Runner::resume(const std::string& path, const std::vector<std::string>& overrides, std::ostream& log) {
+  auto f = h5::File::open_read(path);
+  if (!f.has_attr("schema") || f.attr_string("schema") != kCheckpointSchema)
+    throw io::IoError(path + ": not a flowsolver checkpoint");
+  if (f.attr_int("schema_version") != kCheckpointVersion)
+    throw io::IoError(path + ": checkpoint schema version " + std::to_string(f.attr_int("schema_version")) +
+                      ", this program reads " + std::to_string(kCheckpointVersion));
+  for (const auto& o : overrides)
+    if (o.rfind("run.", 0) != 0)
+      throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
+  auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  cfg.apply_overrides(overrides);
+  Runner r(log);
+  r.dir_ = cfg.string("run.output_dir");
+  io::ensure_writable_dir(r.dir_);
+  r.scene_ = build_scene(cfg, false, r.particles_, log);
+  auto b = f.group("box");
+  const auto lo = b.read_double("lo"), hi = b.read_double("hi");
+  const auto per = b.read_int("periodic");
+  for (int a = 0; a < 3; ++a) {
+    r.scene_.box.lo[a] = lo[a];
+    r.scene_.box.hi[a] = hi[a];
+    r.scene_.box.periodic[a] = per[a] != 0;
+  }
+  auto g = f.group("particles");
+  size_t n = 0;
+  r.particles_.for_each_field([&](const char* name, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if constexpr (std::is_same_v<T, double>) v = g.read_double(name);
+    else {
+      const auto w = g.read_int(name);
+      v.assign(w.begin(), w.end());
+    }
+    if (n == 0) n = v.size();
+    if (v.size() != n) g.fail(std::string("field ") + name + " has the wrong length");
+  });
+  r.output_index_ = f.attr_int("output_index");
+  r.next_output_ = f.attr_double("next_output_us");
+  r.next_sample_ = f.attr_double("next_sample_us");
+  r.next_checkpoint_ = f.attr_double("next_checkpoint_us");
+  std::istringstream pvd(f.attr_string("pvd"));
+  double t;
+  std::string file;
+  while (pvd >> t >> file) r.pvd_.push_back({t, file});
+  auto s = f.group("series");
+  r.series_.time = s.read_double("time");
+  r.series_.step = s.read_double("step");
+  r.series_.dt = s.read_double("dt");
+  r.series_.kinetic_energy = s.read_double("kinetic_energy");
+  r.series_.flow_rate_section = s.read_double("flow_rate_section");
+  r.series_.flow_rate_mean = s.read_double("flow_rate_mean");
+  r.series_.max_density_error = s.read_double("max_density_error");
+  r.series_.max_speed = s.read_double("max_speed");
+  r.setup_solver(true);
+  r.solver_->time = f.attr_double("time_us");
+  r.solver_->steps = f.attr_int("steps");
+  r.solver_->rebuilds = f.attr_int("rebuilds");
+  log << "resumed " << path << " at step " << r.solver_->steps << ", t = " << r.solver_->time / ms << " ms\n";
+  return r;
+}
+
+RunStatus Runner::run() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto& cfg = scene_.cfg;
+  const double t_end = cfg.real("run.end_time") * ms;
+  const double ck = cfg.real("run.checkpoint_interval") * ms;
+  const long max_steps = static_cast<long>(cfg.integer("run.max_steps"));
+  const double progress_s = cfg.real("run.progress_interval");
+  const std::string ckpath = (fs::path(dir_) / "checkpoint.h5").string();
+  if (ck > 0 && next_checkpoint_ <= solver_->time) next_checkpoint_ = solver_->time + ck;
+  size_t fluid = 0;
+  for (size_t i = 0; i < particles_.size(); ++i) fluid += !particles_.is_wall(i);
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto last = t0;
+  long last_steps = solver_->steps;
+  double last_time = solver_->time;
+  const long start_steps = solver_->steps;
+  RunStatus status = RunStatus::finished;
+  while (solver_->time < t_end - 1e-12 && (max_steps == 0 || solver_->steps - start_steps < max_steps)) {
+    if (g_signal) {
+      message_ = std::string("interrupted by ") + (g_signal == SIGINT ? "SIGINT" : "SIGTERM") + " at step " +
+                 std::to_string(solver_->steps) + "; checkpoint written to " + ckpath;
+      status = RunStatus::interrupted;
+      break;
+    }
+    solver_->step();
+    const auto& st = solver_->stats();
+    if (!st.finite) {
+      message_ = "unstable: non-finite velocity, acceleration or density at step " + std::to_string(solver_->steps);
+      status = RunStatus::unstable;
+      break;
+    }
+    if (st.max_density_error > scene_.max_density_error) {
+      std::ostringstream s;
+      s << "unstable: density error " << st.max_density_error << " exceeds sph.max_density_error "
+        << scene_.max_density_error << " at step " << solver_->steps << " (t = " << solver_->time / ms << " ms)";
+      message_ = s.str();
+      status = RunStatus::unstable;
+      break;
+    }
+    if (solver_->time >= next_sample_) sample();
+    if (solver_->time >= next_output_) {
+      write_outputs();
+      if (!message_.empty()) {
+        status = RunStatus::unstable;
+        break;
+      }
+    }
+    if (ck > 0 && solver_->time >= next_checkpoint_) {
+      next_checkpoint_ = solver_->time + ck;
+      write_checkpoint(ckpath);
+    }
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - last).count() >= progress_s) {
+      const double wall = std::chrono::duration<double>(now - last).count();
+      const double rate = fluid * double(solver_->steps - last_steps) / wall;
+      const double sim_rate = (solver_->time - last_time) / wall;  // us per wall s
+      const double eta = sim_rate > 0 ? (t_end - solver_->time) / sim_rate : 0;
+      std::fprintf(stdout, "step %8ld  t %.5f ms  dt %.3e us  %.2f M particle-steps/s  %.1f s/us  ETA %.0f s\n",
+                   solver_->steps, solver_->time / ms, solver_->next_dt(), rate / 1e6, 1.0 / sim_rate, eta);
+      std::fflush(stdout);
+      last = now;
+      last_steps = solver_->steps;
+      last_time = solver_->time;
+    }
+  }
+  if (status != RunStatus::unstable) {
+    sample();
+    write_outputs();
+    if (!message_.empty() && status == RunStatus::finished) status = RunStatus::unstable;
+  } else {
+    write_series();  // what was sampled so far stays readable
+  }
+  if (status != RunStatus::unstable) write_checkpoint(ckpath);
+  const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+  std::fprintf(stdout, "done: %ld steps, t = %.5f ms, %.1f s wall, %.2f M particle-steps/s (%zu fluid particles)\n",
+               solver_->steps - start_steps, solver_->time / ms, wall,
+               fluid * double(solver_->steps - start_steps) / wall / 1e6, fluid);
+  return status;
+}
+
+}  // namespace rbc::flow

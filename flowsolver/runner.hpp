@@ -1,0 +1,59 @@
+#pragma once
+// The run loop of flowsolver: steps, progress lines, VTK / time-series outputs, checkpoints
+// (at an interval and on SIGINT / SIGTERM), resume, and instability detection.
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "rbc/vtk_writer.hpp"
+#include "scene.hpp"
+
+namespace rbc::flow {
+
+struct Series {  // one row per sample
+  std::vector<double> time, dt, kinetic_energy, flow_rate_section, flow_rate_mean, max_density_error, max_speed;
+  std::vector<double> step;
+};
+
+enum class RunStatus { finished, interrupted, unstable };
+
+class Runner {
+ public:
+  // Fresh run: seeds particles.
+  Runner(const config::Config& cfg, std::ostream& log);
+  // Resume from a checkpoint; `overrides` may change run.* keys only.
+  static Runner resume(const std::string& checkpoint, const std::vector<std::string>& overrides, std::ostream& log);
+
+  RunStatus run();
+  const std::string& message() const { return message_; }
+  sph::ParticleSet& particles() { return particles_; }
+  SphSolver& solver() { return *solver_; }
+  const Scene& scene() const { return scene_; }
+  const Series& series() const { return series_; }
+  void write_checkpoint(const std::string& path);
+
+  // Diagnostics of the current state.
+  double kinetic_energy() const;
+  double flow_rate_section() const;  // sum over a slab of width dp at section_x of V v_x / dp
+  double flow_rate_mean() const;     // sum V v_x / L
+  size_t escaped_count() const;
+
+ private:
+  Runner(std::ostream& log) : log_(log) {}
+  void setup_solver(bool resume);
+  void sample();
+  void write_outputs();
+  void write_series();
+
+  std::ostream& log_;
+  sph::ParticleSet particles_;
+  Scene scene_;
+  std::unique_ptr<SphSolver> solver_;
+  Series series_;
+  std::vector<vtk::PvdEntry> pvd_;
+  long output_index_ = 0;
+  double next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
+  std::string dir_, message_;
+};
+
+}  // namespace rbc::flow

@@ -1,0 +1,181 @@
+#include "scene.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "rbc/units.hpp"
+
+namespace rbc::flow {
+
+const config::Schema& schema() {
+  using namespace config;
+  static const Schema s = [] {
+    Schema s;
+    auto real = [&](const char* k, double d, const char* unit, const char* help, Check c = positive()) {
+      s.add({k, Type::real, d, unit, help, c, {}});
+    };
+    s.add({"geometry.type", Type::string, std::string("capillary"), "",
+           "Wall geometry: the stenosed capillary (gmsh), the shear channel, or a closed surface file.", {},
+           {"capillary", "channel", "surface"}});
+    real("capillary.length", 57.2, "um", "Capillary length L (periodic along x).");
+    real("capillary.inlet_diameter", 10.0, "um", "Inlet diameter d_i.");
+    real("capillary.outlet_diameter", 10.0, "um", "Outlet diameter d_o.");
+    real("capillary.constriction_diameter", 6.8, "um", "Constriction diameter d_c.");
+    real("capillary.corner_radius", 3.2, "um", "Radius R of the arcs of each transition (R >= (d_i - d_c)/4).");
+    real("capillary.narrow_length", 0.0, "um", "Length l of the straight narrow section.", non_negative());
+    real("capillary.constriction_x", 30.0, "um", "x of the narrowest point (centre of the narrow section).", non_negative());
+    real("capillary.mesh_size", 0.0, "um", "gmsh element size of the wall surface (0: dp / 2).", non_negative());
+    real("channel.length", 20.0, "um", "Shear channel: periodic length along the flow (x).");
+    real("channel.height", 10.0, "um", "Shear channel: plate gap H (y).");
+    real("channel.width", 10.0, "um", "Shear channel: periodic span (z).");
+    s.add({"channel.plate_velocity", Type::real, 0.0, "m/s", "Plates at y = +-H/2 move at +-v along x.", {}, {}});
+    s.add({"surface.file", Type::string, std::string(""), "", "Closed wall surface (STL or gmsh .msh), in um.", {}, {}});
+    s.add({"surface.periodic_x", Type::boolean, false, "",
+           "Periodic along x: the triangles on the planes of least and largest x are end caps.", {}, {}});
+    s.add({"surface.section_x", Type::real, -1.0, "um", "x of the flow-rate section (negative: the middle).", {}, {}});
+    real("fluid.plasma_density", 1025.0, "kg/m^3", "Plasma rest density.");
+    real("fluid.plasma_viscosity", 1e-3, "Pa s", "Plasma dynamic viscosity.");
+    real("fluid.cytoplasm_density", 1050.0, "kg/m^3", "Cytoplasm rest density.");
+    real("fluid.cytoplasm_viscosity", 5e-3, "Pa s", "Cytoplasm dynamic viscosity.");
+    real("fluid.membrane_density", 1098.0, "kg/m^3", "Membrane particle rest density.");
+    real("fluid.membrane_viscosity", 1e-3, "Pa s", "Membrane particle viscosity.");
+    real("sph.dp", 0.4, "um", "Particle spacing (quick preset 0.5, paper 0.4).");
+    real("sph.h_factor", 1.3, "", "Smoothing length h over dp.");
+    s.add({"sph.kernel", Type::string, std::string("wendland_c2"), "", "Smoothing kernel.", {}, {"wendland_c2", "cubic_spline"}});
+    real("sph.sound_speed", 0.0, "m/s", "Sound speed (0: max(10 u_max, sqrt(dp_drive / (0.01 rho)))).", non_negative());
+    s.add({"sph.background_pressure", Type::real, 0.0, "Pa", "Added to every pressure (equation of state).", {}, {}});
+    real("sph.density_diffusion", 0.1, "", "delta of the density diffusion term (0: off).", non_negative());
+    real("sph.cfl", 0.25, "", "dt <= cfl h / (c + v_max).");
+    real("sph.viscous_number", 0.125, "", "dt <= viscous_number h^2 / nu_max.");
+    real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
+    real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
+    s.add({"sph.min_particles_across", Type::integer, std::int64_t{5}, "",
+           "Refuse a dp that puts fewer particles across the narrowest diameter.", at_least(2), {}});
+    real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");
+    s.add({"drive.inlet_pressure", Type::real, 1000.0, "Pa", "Inlet pressure (realised as a body force, periodic).", {}, {}});
+    s.add({"drive.outlet_pressure", Type::real, 0.0, "Pa", "Outlet pressure.", {}, {}});
+    real("run.end_time", 0.02, "ms", "Simulated time to reach.");
+    real("run.output_interval", 0.002, "ms", "Time between VTK outputs.");
+    real("run.series_interval", 0.0, "ms", "Time between time-series samples (0: output_interval / 10).", non_negative());
+    real("run.checkpoint_interval", 0.01, "ms", "Time between checkpoints (0: only at the end and on SIGINT/SIGTERM).", non_negative());
+    s.add({"run.output_dir", Type::string, std::string("results/flow"), "", "Output directory (created).", {}, {}});
+    s.add({"run.threads", Type::integer, std::int64_t{0}, "", "OpenMP threads (0: all cores).", at_least(0), {}});
+    s.add({"run.vtk", Type::boolean, true, "", "Write particle VTK files.", {}, {}});
+    real("run.progress_interval", 5.0, "s", "Wall-clock seconds between progress lines.");
+    s.add({"run.max_steps", Type::integer, std::int64_t{0}, "", "Stop after this many steps (0: no limit).", at_least(0), {}});
+    return s;
+  }();
+  return s;
+}
+
+bool Scene::escaped(double x, double y, double z) const {
+  if (channel) return std::abs(y) > 0.5 * channel->height;
+  return !query->inside(x, y, z);
+}
+
+Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log) {
+  using namespace units;
+  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0};
+  const double dp = cfg.real("sph.dp");
+  const double h = cfg.real("sph.h_factor") * dp;
+  const int layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
+  const double rho_pl = cfg.real("fluid.plasma_density") * kg_per_m3;
+  const auto min_across = cfg.integer("sph.min_particles_across");
+  auto refuse_dp = [&](double dmin, const std::string& where) {
+    if (dmin / dp < static_cast<double>(min_across)) {
+      std::ostringstream s;
+      s << "key 'sph.dp': " << dp << " um puts " << dmin / dp << " particles across the " << where << " ("
+        << dmin << " um); at least " << min_across
+        << " are required (sph.min_particles_across) so that the velocity profile there is resolved by "
+           "at least two particles per radius";
+      throw config::ConfigError(s.str());
+    }
+  };
+  double max_radius = 0;
+  Seeded seeded;
+  if (sc.type == "capillary") {
+    CapillaryParams cp{cfg.real("capillary.length"), cfg.real("capillary.inlet_diameter"),
+                       cfg.real("capillary.outlet_diameter"), cfg.real("capillary.constriction_diameter"),
+                       cfg.real("capillary.corner_radius"), cfg.real("capillary.narrow_length"),
+                       cfg.real("capillary.constriction_x")};
+    sc.profile.emplace(cp);  // throws std::invalid_argument for impossible geometry
+    refuse_dp(cp.d_c, "narrowest section");
+    const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : 0.5 * dp;
+    sc.surface = build_capillary_surface(*sc.profile, ms);
+    log << "capillary: L " << cp.length << " um, d_i " << cp.d_in << ", d_o " << cp.d_out << ", d_c " << cp.d_c
+        << ", R " << cp.corner_radius << ", l " << cp.narrow_length << ", narrowest at x = " << cp.constriction_x
+        << " um; transitions " << sc.profile->transition_in_length() << " / " << sc.profile->transition_out_length()
+        << " um; gmsh surface " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size() << " triangles\n";
+    sc.query = std::make_unique<SurfaceQuery>(sc.surface);
+    sc.flow_length = cp.length;
+    sc.section_x = cp.constriction_x;
+    max_radius = sc.profile->max_radius();
+    if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, true, rho_pl, rho_pl);
+  } else if (sc.type == "channel") {
+    sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"),
+                               cfg.real("channel.plate_velocity")};
+    refuse_dp(sc.channel->height, "channel height");
+    sc.flow_length = sc.channel->length;
+    sc.section_x = 0.5 * sc.channel->length;
+    max_radius = 0.5 * sc.channel->height;
+    seeded = seed_channel(*sc.channel, dp, layers, rho_pl, rho_pl);
+    sc.flow_length = seeded.box.length(0);
+    if (!seed) seeded.particles = sph::ParticleSet{};
+  } else {
+    const std::string file = cfg.string("surface.file");
+    if (file.empty()) throw config::ConfigError("key 'surface.file': required when geometry.type = \"surface\"");
+    const bool periodic = cfg.boolean("surface.periodic_x");
+    sc.surface = load_surface(file, periodic);
+    sc.query = std::make_unique<SurfaceQuery>(sc.surface);
+    const Eigen::Vector3d lo = sc.surface.x.rowwise().minCoeff(), hi = sc.surface.x.rowwise().maxCoeff();
+    sc.flow_length = hi(0) - lo(0);
+    sc.section_x = cfg.real("surface.section_x") >= 0 ? cfg.real("surface.section_x") : 0.5 * (lo(0) + hi(0));
+    max_radius = 0.5 * std::max(hi(1) - lo(1), hi(2) - lo(2));
+    log << "surface: " << file << ", " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size()
+        << " triangles, periodic_x " << (periodic ? "yes" : "no") << "\n";
+    if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, periodic, rho_pl, rho_pl);
+  }
+
+  // SPH parameters
+  SphParams& p = sc.sph;
+  p.dp = seeded.dp > 0 ? seeded.dp : dp;
+  p.h = cfg.real("sph.h_factor") * p.dp;
+  p.kernel = sph::parse_kernel(cfg.string("sph.kernel"));
+  p.p_background = cfg.real("sph.background_pressure") * Pa;
+  p.delta = cfg.real("sph.density_diffusion");
+  p.cfl = cfg.real("sph.cfl");
+  p.visc = cfg.real("sph.viscous_number");
+  p.force = cfg.real("sph.force_number");
+  p.skin = cfg.real("sph.skin");
+  auto& S = p.species;
+  using sph::Species;
+  S[int(Species::plasma)] = {rho_pl, cfg.real("fluid.plasma_viscosity") * Pa_s, {0, 0, 0}};
+  S[int(Species::cytoplasm)] = {cfg.real("fluid.cytoplasm_density") * kg_per_m3, cfg.real("fluid.cytoplasm_viscosity") * Pa_s, {0, 0, 0}};
+  S[int(Species::membrane)] = {cfg.real("fluid.membrane_density") * kg_per_m3, cfg.real("fluid.membrane_viscosity") * Pa_s, {0, 0, 0}};
+  S[int(Species::wall)] = {rho_pl, S[int(Species::plasma)].mu, {0, 0, 0}};
+  // Pressure drop realised as the equivalent body force g_k = dp / (rho_k L) along x.
+  const double dP = (cfg.real("drive.inlet_pressure") - cfg.real("drive.outlet_pressure")) * Pa;
+  for (int k = 0; k < 3; ++k) S[k].g = {dP / (S[k].rho0 * sc.flow_length), 0, 0};
+  // Sound speed rule (MODEL.md): c >= max(10 u_max, sqrt(dp / (0.01 rho))); u_max estimated as the
+  // centre speed of Poiseuille flow in the widest section, or the plate speed.
+  double c = cfg.real("sph.sound_speed");
+  if (c == 0) {
+    const double G = std::abs(dP) / sc.flow_length;
+    double u = G * max_radius * max_radius / (4.0 * S[0].mu);
+    if (sc.channel) u = std::max(G * sc.channel->height * sc.channel->height / (8.0 * S[0].mu), std::abs(sc.channel->plate_velocity));
+    c = std::max(10.0 * u, std::sqrt(std::abs(dP) / (0.01 * S[0].rho0)));
+    if (c == 0) c = 1.0;
+    log << "sound speed (auto): " << c << " m/s (u_max estimate " << u << " m/s)\n";
+  }
+  p.c = c;
+  sc.max_density_error = cfg.real("sph.max_density_error");
+  if (seed) {
+    particles = std::move(seeded.particles);
+    log << "seeded: " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "
+        << p.h << " um, " << layers << " wall layers. " << seeded.note << "\n";
+  }
+  sc.box = seeded.box;  // on resume the caller takes the box from the checkpoint
+  return sc;
+}
+
+}  // namespace rbc::flow

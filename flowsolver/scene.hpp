@@ -1,0 +1,38 @@
+#pragma once
+// A flowsolver scene: the config schema, and the simulation it builds (geometry, particles,
+// SPH parameters, diagnostics planes).
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "geometry.hpp"
+#include "rbc/config.hpp"
+#include "seeding.hpp"
+#include "sph_solver.hpp"
+
+namespace rbc::flow {
+
+const config::Schema& schema();
+
+struct Scene {
+  config::Config cfg;
+  std::string type;  // capillary | channel | surface
+  std::optional<CapillaryProfile> profile;
+  std::optional<ChannelParams> channel;
+  WallSurface surface;                  // capillary / surface: the wall (written for ParaView)
+  std::unique_ptr<SurfaceQuery> query;  // capillary / surface
+  SphParams sph;
+  sph::Box box;
+  double flow_length = 0;  // length the pressure drop acts over (periodic length)
+  double section_x = 0;    // plane of the flow-rate diagnostic (narrowest section)
+  double max_density_error = 0.05;
+  // True where a non-wall particle at (x, y, z) has left the fluid region.
+  bool escaped(double x, double y, double z) const;
+};
+
+// Builds the geometry and the SPH parameters; seeds particles unless `seed` is false (resume).
+// Throws config::ConfigError / std::invalid_argument with the reason for bad input.
+Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log);
+
+}  // namespace rbc::flow
