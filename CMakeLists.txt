@@ -13,6 +13,11 @@ option(RBC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RBC_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
+# Built and run on the same machine (pipelines, CI): tune for it. Turn off for portable binaries.
+option(RBC_NATIVE "Compile with -march=native" ON)
+if(RBC_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 # ---- dependencies (Debian packages; see scripts/install-deps.sh) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -137,6 +137,7 @@ void Runner::write_outputs() {
     message_ = s.str();
   }
   write_series();
+  next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
   if (!scene_.cfg.boolean("run.vtk")) return;
   const auto& p = particles_;
   const bool moving_walls = scene_.channel && scene_.channel->plate_velocity != 0;
@@ -173,7 +174,6 @@ void Runner::write_outputs() {
     for (size_t k = 0; k < w.size(); ++k) xw.col(static_cast<long>(k)) << p.x[w[k]], p.y[w[k]], p.z[w[k]];
     vtk::write_points((fs::path(dir_) / "wall_particles.vtu").string(), xw, {}, {version_string(), scene_.cfg.to_toml(), 0});
   }
-  next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
 }
 
 void Runner::write_checkpoint(const std::string& path) {

@@ -24,7 +24,7 @@ const config::Schema& schema() {
     real("capillary.corner_radius", 3.2, "um", "Radius R of the arcs of each transition (R >= (d_i - d_c)/4).");
     real("capillary.narrow_length", 0.0, "um", "Length l of the straight narrow section.", non_negative());
     real("capillary.constriction_x", 30.0, "um", "x of the narrowest point (centre of the narrow section).", non_negative());
-    real("capillary.mesh_size", 0.0, "um", "gmsh element size of the wall surface (0: dp / 2).", non_negative());
+    real("capillary.mesh_size", 0.0, "um", "gmsh element size of the wall surface (0: dp).", non_negative());
     real("channel.length", 20.0, "um", "Shear channel: periodic length along the flow (x).");
     real("channel.height", 10.0, "um", "Shear channel: plate gap H (y).");
     real("channel.width", 10.0, "um", "Shear channel: periodic span (z).");
@@ -68,9 +68,11 @@ const config::Schema& schema() {
   return s;
 }
 
+// A particle counts as escaped once it is more than dp / 2 beyond the wall surface, i.e. among
+// the wall particles (lattice particles start up to dp / 2 from the surface on either side).
 bool Scene::escaped(double x, double y, double z) const {
-  if (channel) return std::abs(y) > 0.5 * channel->height;
-  return !query->inside(x, y, z);
+  if (channel) return std::abs(y) > 0.5 * channel->height + 0.5 * sph.dp;
+  return !query->inside(x, y, z) && query->distance(x, y, z) > 0.5 * sph.dp;
 }
 
 Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log) {
@@ -100,7 +102,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
                        cfg.real("capillary.constriction_x")};
     sc.profile.emplace(cp);  // throws std::invalid_argument for impossible geometry
     refuse_dp(cp.d_c, "narrowest section");
-    const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : 0.5 * dp;
+    const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : dp;
     sc.surface = build_capillary_surface(*sc.profile, ms);
     log << "capillary: L " << cp.length << " um, d_i " << cp.d_in << ", d_o " << cp.d_out << ", d_c " << cp.d_c
         << ", R " << cp.corner_radius << ", l " << cp.narrow_length << ", narrowest at x = " << cp.constriction_x

@@ -36,19 +36,27 @@ Seeded seed_surface(const WallSurface& s, const SurfaceQuery& q, double dp_req, 
   const int hy = static_cast<int>(std::ceil((0.5 * (hi(1) - lo(1)) + band) / dp));
   const int hz = static_cast<int>(std::ceil((0.5 * (hi(2) - lo(2)) + band) / dp));
   const double m_f = fluid_rho0 * dp * dp * dp, m_w = wall_rho0 * dp * dp * dp;
+  // classify the lattice in parallel (CGAL queries are read-only), then append in lattice order
+  const long ny = 2L * hy, nz = 2L * hz, total = static_cast<long>(nx) * ny * nz;
+  std::vector<std::uint8_t> kind(total, 0);  // 0 none, 1 fluid, 2 wall
   const double wall_depth = layers * dp;
-  for (int k = -hz; k < hz; ++k) {
-    for (int j = -hy; j < hy; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        const double x = x0 + (i + 0.5) * dp, y = cy + (j + 0.5) * dp, z = cz + (k + 0.5) * dp;
-        if (q.inside(x, y, z)) {
-          out.particles.add(x, y, z, Species::plasma, m_f, fluid_rho0);
-          ++out.fluid;
-        } else if (q.distance(x, y, z) <= wall_depth) {
-          out.particles.add(x, y, z, Species::wall, m_w, wall_rho0);
-          ++out.wall;
-        }
-      }
+#pragma omp parallel for schedule(dynamic, 4096)
+  for (long n = 0; n < total; ++n) {
+    const long i = n % nx, j = (n / nx) % ny - hy, k = n / (static_cast<long>(nx) * ny) - hz;
+    const double x = x0 + (i + 0.5) * dp, y = cy + (j + 0.5) * dp, z = cz + (k + 0.5) * dp;
+    if (q.inside(x, y, z)) kind[n] = 1;
+    else if (q.distance(x, y, z) <= wall_depth) kind[n] = 2;
+  }
+  for (long n = 0; n < total; ++n) {
+    if (!kind[n]) continue;
+    const long i = n % nx, j = (n / nx) % ny - hy, k = n / (static_cast<long>(nx) * ny) - hz;
+    const double x = x0 + (i + 0.5) * dp, y = cy + (j + 0.5) * dp, z = cz + (k + 0.5) * dp;
+    if (kind[n] == 1) {
+      out.particles.add(x, y, z, Species::plasma, m_f, fluid_rho0);
+      ++out.fluid;
+    } else {
+      out.particles.add(x, y, z, Species::wall, m_w, wall_rho0);
+      ++out.wall;
     }
   }
   for (int a = 1; a < 3; ++a) {

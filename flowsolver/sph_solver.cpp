@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <omp.h>
+
 namespace rbc::flow {
 
 using sph::Species;
@@ -17,7 +19,7 @@ void SphSolver::initialize(bool from_reference) {
   if (from_reference) {
     // lists from the stored reference positions, no re-sort: identical to the original run
     query_.assign(p_.size(), 1);
-    list_.build(box_, p_.reference_positions(), query_);
+    list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
     ++rebuilds;
   } else {
     rebuild(true);
@@ -41,7 +43,7 @@ void SphSolver::rebuild(bool sort) {
   p_.y0 = p_.y;
   p_.z0 = p_.z;
   query_.assign(p_.size(), 1);
-  list_.build(box_, p_.positions(), query_);
+  list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
   ++rebuilds;
 }
 
@@ -138,56 +140,144 @@ void SphSolver::wall_boundary() {
   }
 }
 
-void SphSolver::fluid_rates() {
+void SphSolver::pack() {
   const size_t n = p_.size();
-  const double h2 = (2 * prm_.h) * (2 * prm_.h);
-  const double eta2 = 1e-4 * prm_.h * prm_.h;  // guards r -> 0 only: 0.01 h^2 biases the viscosity by ~1%
-  const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
-#pragma omp parallel for schedule(dynamic, 512)
+  pk_.resize(n);
+  const double mu_wall = prm_.species[static_cast<int>(Species::plasma)].mu;
+#pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
-    if (p_.is_wall(i)) continue;
-    const auto& si = prm_.species[p_.species[i]];
-    const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i];
-    const double vxi = p_.vx[i], vyi = p_.vy[i], vzi = p_.vz[i];
-    const double rhoi = p_.rho[i], pi_r2 = p_.p[i] / (rhoi * rhoi), mui = si.mu;
-    const double dev_i = rhoi - si.rho0;
-    double ax = 0, ay = 0, az = 0, drho = 0;
-    for (std::uint32_t j : list_.of(i)) {
-      const double dx = box_.wrap_delta(0, xi - p_.x[j]);
-      const double dy = box_.wrap_delta(1, yi - p_.y[j]);
-      const double dz = box_.wrap_delta(2, zi - p_.z[j]);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= h2) continue;
-      const double F = kernel_.grad_factor(std::sqrt(r2));  // grad_i W = (dx, dy, dz) F
-      const bool wall = p_.is_wall(j);
-      const double rhoj = p_.rho[j], mj = p_.m[j];
-      const double muj = wall ? mui : prm_.species[p_.species[j]].mu;
-      // pressure
-      const double pres = -mj * (pi_r2 + p_.p[j] / (rhoj * rhoj)) * F;
-      // viscosity (Morris): v_ij with the wall's mirrored velocity
-      const double visc = mj * (mui + muj) * F * r2 / (rhoi * rhoj * (r2 + eta2));
-      const double vxij = vxi - p_.vx[j], vyij = vyi - p_.vy[j], vzij = vzi - p_.vz[j];
-      ax += pres * dx + visc * vxij;
-      ay += pres * dy + visc * vyij;
-      az += pres * dz + visc * vzij;
-      // continuity with the wall's own (prescribed) velocity
-      const double cvx = wall ? vxi - p_.wvx[j] : vxij;
-      const double cvy = wall ? vyi - p_.wvy[j] : vyij;
-      const double cvz = wall ? vzi - p_.wvz[j] : vzij;
-      const double Vj = mj / rhoj;
-      drho += rhoi * Vj * F * (cvx * dx + cvy * dy + cvz * dz);
-      // density diffusion of the deviation from each species' rest density
-      if (diff > 0 && !wall) {
-        const double dev_j = rhoj - prm_.species[p_.species[j]].rho0;
-        drho -= diff * Vj * (dev_j - dev_i) * F;
-      }
-    }
-    const double inv_m = 1.0 / p_.m[i];
-    p_.ax[i] = ax + si.g[0] + p_.fx[i] * inv_m;
-    p_.ay[i] = ay + si.g[1] + p_.fy[i] * inv_m;
-    p_.az[i] = az + si.g[2] + p_.fz[i] * inv_m;
-    p_.drho[i] = drho;
+    const bool wall = p_.is_wall(i);
+    const auto& sp = prm_.species[p_.species[i]];
+    Packed& q = pk_[i];
+    q.x = p_.x[i];
+    q.y = p_.y[i];
+    q.z = p_.z[i];
+    q.vx = p_.vx[i];
+    q.vy = p_.vy[i];
+    q.vz = p_.vz[i];
+    q.cvx = wall ? p_.wvx[i] : p_.vx[i];
+    q.cvy = wall ? p_.wvy[i] : p_.vy[i];
+    q.cvz = wall ? p_.wvz[i] : p_.vz[i];
+    q.pr2 = p_.p[i] / (p_.rho[i] * p_.rho[i]);
+    q.V = p_.m[i] / p_.rho[i];
+    q.mu = wall ? mu_wall : sp.mu;
+    q.dev = wall ? 0.0 : p_.rho[i] - sp.rho0;
+    q.diffuse = wall ? 0.0 : 1.0;
+    q.m = p_.m[i];
+    q.pad = 0;
   }
+}
+
+namespace {
+
+// W'(r)/r of the Wendland C2 kernel, branch-free (0 outside the support) for the pair loop.
+struct WendlandGrad {
+  double inv_h, c;
+  explicit WendlandGrad(const sph::Kernel& k) : inv_h(1.0 / k.h()), c(k.grad_factor(0.0)) {}
+  double operator()(double r2) const {
+    const double t = std::max(0.0, 1.0 - 0.5 * std::sqrt(r2) * inv_h);
+    return c * t * t * t;
+  }
+};
+
+struct GenericGrad {
+  const sph::Kernel* k;
+  double operator()(double r2) const { return k->grad_factor(std::sqrt(r2)); }
+};
+
+}  // namespace
+
+// Pair loop over half lists: each fluid-fluid pair is computed once and applied to both
+// particles (antisymmetric momentum exchange, so momentum is conserved to round-off); each
+// fluid-wall pair is one-sided. Every thread accumulates into its own arrays, summed in thread
+// order afterwards: with a static schedule the result is reproducible for a given thread
+// count (and bit-for-bit between runs on one thread).
+template <class Grad>
+void SphSolver::fluid_rates_with(const Grad& grad) {
+  const size_t n = p_.size();
+  const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
+  double L[3], hL[3];
+  for (int a = 0; a < 3; ++a) {
+    L[a] = box_.periodic[a] ? box_.length(a) : 0.0;
+    hL[a] = box_.periodic[a] ? 0.5 * box_.length(a) : 1e300;
+  }
+  const Packed* pk = pk_.data();
+  const int nt = omp_get_max_threads();
+  acc_.resize(static_cast<size_t>(nt));
+#pragma omp parallel num_threads(nt)
+  {
+    auto& acc = acc_[static_cast<size_t>(omp_get_thread_num())];
+    acc.assign(4 * n, 0.0);
+    double* AX = acc.data();
+    double* AY = AX + n;
+    double* AZ = AY + n;
+    double* DR = AZ + n;
+#pragma omp for schedule(static, 1024)
+    for (size_t i = 0; i < n; ++i) {
+      if (p_.is_wall(i)) continue;
+      const Packed& a = pk[i];
+      const double rhoi = p_.rho[i], inv_rhoi = 1.0 / rhoi;
+      double ax = 0, ay = 0, az = 0, dr = 0;
+      for (std::uint32_t j : list_.of(i)) {
+        const Packed& b = pk[j];
+        double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+        dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
+        dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
+        dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
+        if (F == 0.0) continue;
+        const double fp = -(a.pr2 + b.pr2) * F;  // pressure, times m_j (on i) or m_i (on j)
+        // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
+        // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
+        const double fv = (a.mu + b.mu) * F;
+        const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+        const double cvx = a.vx - b.cvx, cvy = a.vy - b.cvy, cvz = a.vz - b.cvz;
+        const double cont = F * (cvx * dx + cvy * dy + cvz * dz);
+        const double ddev = diff * b.diffuse * (b.dev - a.dev) * F;
+        const double vi = b.V * inv_rhoi;
+        ax += b.m * fp * dx + vi * fv * vx;
+        ay += b.m * fp * dy + vi * fv * vy;
+        az += b.m * fp * dz + vi * fv * vz;
+        dr += b.V * (rhoi * cont - ddev);
+        if (b.diffuse != 0.0) {  // a fluid partner: apply the reaction
+          const double vj = a.V / p_.rho[j];
+          AX[j] -= a.m * fp * dx + vj * fv * vx;
+          AY[j] -= a.m * fp * dy + vj * fv * vy;
+          AZ[j] -= a.m * fp * dz + vj * fv * vz;
+          DR[j] += a.V * (p_.rho[j] * cont + ddev);
+        }
+      }
+      AX[i] += ax;
+      AY[i] += ay;
+      AZ[i] += az;
+      DR[i] += dr;
+    }
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      if (p_.is_wall(i)) continue;
+      double ax = 0, ay = 0, az = 0, dr = 0;
+      for (int t = 0; t < nt; ++t) {
+        const double* A = acc_[static_cast<size_t>(t)].data();
+        ax += A[i];
+        ay += A[n + i];
+        az += A[2 * n + i];
+        dr += A[3 * n + i];
+      }
+      const auto& si = prm_.species[p_.species[i]];
+      const double inv_m = 1.0 / p_.m[i];
+      p_.ax[i] = ax + si.g[0] + p_.fx[i] * inv_m;
+      p_.ay[i] = ay + si.g[1] + p_.fy[i] * inv_m;
+      p_.az[i] = az + si.g[2] + p_.fz[i] * inv_m;
+      p_.drho[i] = dr;
+    }
+  }
+}
+
+void SphSolver::fluid_rates() {
+  pack();
+  if (prm_.kernel == sph::KernelType::wendland_c2) fluid_rates_with(WendlandGrad(kernel_));
+  else fluid_rates_with(GenericGrad{&kernel_});
 }
 
 double SphSolver::choose_dt() {

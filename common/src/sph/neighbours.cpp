@@ -64,7 +64,8 @@ int CellGrid::cell_of(double x, double y, double z) const {
   return idx[0] + nc_[0] * (idx[1] + nc_[1] * idx[2]);
 }
 
-void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t> query) {
+void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t> query,
+                       std::span<const std::uint8_t> exclusive, bool half) {
   const size_t n = p.size();
   const double rl = radius_ + skin_, rl2 = rl * rl;
   CellGrid grid(box, rl, p);
@@ -75,10 +76,12 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
   std::vector<std::uint32_t> count(n, 0);
   auto scan = [&](size_t i, auto&& emit) {
     const int c = grid.cell_of(p.x[i], p.y[i], p.z[i]);
+    const bool excl = !exclusive.empty() && exclusive[i];
     grid.for_each_neighbour_cell(c, [&](int nc) {
       for (std::uint32_t k = start[nc]; k < start[nc + 1]; ++k) {
         const std::uint32_t j = order[k];
-        if (j == i) continue;
+        if (j == i || (excl && exclusive[j])) continue;
+        if (half && !excl && j < i && (exclusive.empty() || !exclusive[j])) continue;
         const double dx = box.wrap_delta(0, p.x[i] - p.x[j]);
         const double dy = box.wrap_delta(1, p.y[i] - p.y[j]);
         const double dz = box.wrap_delta(2, p.z[i] - p.z[j]);

@@ -43,8 +43,13 @@ class VerletList {
   // moved more than skin / 2.
   VerletList(double radius, double skin) : radius_(radius), skin_(skin) {}
   // Builds from the given positions (which must be the ones the caller keeps as reference).
-  // Only particles with query[i] != 0 get a list (others get an empty one).
-  void build(const Box& box, Positions p, std::span<const std::uint8_t> query);
+  // Only particles with query[i] != 0 get a list (others get an empty one). Where
+  // `exclusive` is given, a particle with exclusive[i] != 0 lists no j with exclusive[j] != 0
+  // (walls need only their fluid neighbours).
+  // With `half`, a pair of two non-exclusive particles is listed once, under the smaller index
+  // (for loops that apply each pair force to both particles).
+  void build(const Box& box, Positions p, std::span<const std::uint8_t> query,
+             std::span<const std::uint8_t> exclusive = {}, bool half = false);
   std::span<const std::uint32_t> of(size_t i) const {
     return {idx_.data() + off_[i], idx_.data() + off_[i + 1]};
   }

@@ -79,6 +79,12 @@ struct ParticleSet {
   Positions positions() const { return {x, y, z}; }
   Positions reference_positions() const { return {x0, y0, z0}; }
   bool is_wall(size_t i) const { return species[i] == static_cast<std::uint8_t>(Species::wall); }
+  // 1 for wall particles, 0 otherwise (for neighbour lists that skip wall-wall pairs).
+  std::vector<std::uint8_t> species_is_wall() const {
+    std::vector<std::uint8_t> w(size());
+    for (size_t i = 0; i < size(); ++i) w[i] = is_wall(i);
+    return w;
+  }
 };
 
 }  // namespace rbc::sph
