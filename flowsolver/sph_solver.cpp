@@ -164,7 +164,7 @@ void SphSolver::pack() {
     q.dev = wall ? 0.0 : p_.rho[i] - sp.rho0;
     q.diffuse = wall ? 0.0 : 1.0;
     q.m = p_.m[i];
-    q.pad = 0;
+    q.rho = p_.rho[i];
   }
 }
 
@@ -207,16 +207,13 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
 #pragma omp parallel num_threads(nt)
   {
     auto& acc = acc_[static_cast<size_t>(omp_get_thread_num())];
-    acc.assign(4 * n, 0.0);
-    double* AX = acc.data();
-    double* AY = AX + n;
-    double* AZ = AY + n;
-    double* DR = AZ + n;
+    acc.assign(4 * n, 0.0);  // interleaved (ax, ay, az, drho) per particle: one cache line
+    double* A = acc.data();
 #pragma omp for schedule(static, 1024)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
       const Packed& a = pk[i];
-      const double rhoi = p_.rho[i], inv_rhoi = 1.0 / rhoi;
+      const double rhoi = a.rho, inv_rhoi = 1.0 / rhoi;
       double ax = 0, ay = 0, az = 0, dr = 0;
       for (std::uint32_t j : list_.of(i)) {
         const Packed& b = pk[j];
@@ -226,7 +223,7 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
         dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
         const double r2 = dx * dx + dy * dy + dz * dz;
         const double F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
-        if (F == 0.0) continue;
+        // (no early exit beyond the support: a branch costs more than the arithmetic)
         const double fp = -(a.pr2 + b.pr2) * F;  // pressure, times m_j (on i) or m_i (on j)
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
@@ -241,28 +238,30 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
         az += b.m * fp * dz + vi * fv * vz;
         dr += b.V * (rhoi * cont - ddev);
         if (b.diffuse != 0.0) {  // a fluid partner: apply the reaction
-          const double vj = a.V / p_.rho[j];
-          AX[j] -= a.m * fp * dx + vj * fv * vx;
-          AY[j] -= a.m * fp * dy + vj * fv * vy;
-          AZ[j] -= a.m * fp * dz + vj * fv * vz;
-          DR[j] += a.V * (p_.rho[j] * cont + ddev);
+          const double vj = a.V / b.rho;
+          double* Aj = A + 4 * static_cast<size_t>(j);
+          Aj[0] -= a.m * fp * dx + vj * fv * vx;
+          Aj[1] -= a.m * fp * dy + vj * fv * vy;
+          Aj[2] -= a.m * fp * dz + vj * fv * vz;
+          Aj[3] += a.V * (b.rho * cont + ddev);
         }
       }
-      AX[i] += ax;
-      AY[i] += ay;
-      AZ[i] += az;
-      DR[i] += dr;
+      double* Ai = A + 4 * i;
+      Ai[0] += ax;
+      Ai[1] += ay;
+      Ai[2] += az;
+      Ai[3] += dr;
     }
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
       double ax = 0, ay = 0, az = 0, dr = 0;
       for (int t = 0; t < nt; ++t) {
-        const double* A = acc_[static_cast<size_t>(t)].data();
-        ax += A[i];
-        ay += A[n + i];
-        az += A[2 * n + i];
-        dr += A[3 * n + i];
+        const double* At = acc_[static_cast<size_t>(t)].data() + 4 * i;
+        ax += At[0];
+        ay += At[1];
+        az += At[2];
+        dr += At[3];
       }
       const auto& si = prm_.species[p_.species[i]];
       const double inv_m = 1.0 / p_.m[i];

@@ -85,7 +85,7 @@ class SphSolver {
     double mu;             // viscosity (walls: plasma's)
     double dev;            // (rho - rho0) for density diffusion; 0 for walls
     double diffuse;        // 1 for fluid, 0 for walls
-    double m, pad;
+    double m, rho;
   };
   std::vector<Packed> pk_;
   std::vector<std::vector<double>> acc_;  // per-thread accumulators of the pair loop
