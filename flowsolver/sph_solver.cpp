@@ -17,14 +17,15 @@ void SphSolver::initialize(bool from_reference) {
   present_.fill(false);
   for (auto s : p_.species) present_[s] = true;
   if (from_reference) {
-    // lists from the stored reference positions, no re-sort: identical to the original run
+    // A checkpointed state: lists from the stored reference positions, no re-sort, and the
+    // stored accelerations (they were computed from the half-step velocities and densities,
+    // which the state no longer holds): the continuation is that of the uninterrupted run.
     query_.assign(p_.size(), 1);
     list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
-    ++rebuilds;
   } else {
     rebuild(true);
+    compute_forces();
   }
-  compute_forces();
   dt_ = choose_dt();
 }
 
@@ -44,7 +45,7 @@ void SphSolver::rebuild(bool sort) {
   p_.z0 = p_.z;
   query_.assign(p_.size(), 1);
   list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
-  ++rebuilds;
+  ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
 }
 
 double SphSolver::step() {

@@ -43,9 +43,10 @@ class SphSolver {
  public:
   SphSolver(sph::ParticleSet& p, const sph::Box& box, const SphParams& prm);
 
-  // Build the neighbour lists (without re-sorting when `from_reference` is set: used after a
-  // checkpoint is loaded, so the lists are those of the uninterrupted run) and compute the
-  // accelerations of the current state.
+  // Build the neighbour lists and compute the accelerations of the current state. With
+  // `from_reference` (after a checkpoint is loaded) the lists come from the stored reference
+  // positions without re-sorting and the stored accelerations are kept, so the run continues
+  // exactly as the uninterrupted one.
   void initialize(bool from_reference);
   // Advances by one time step (chosen from the current state). Returns dt.
   double step();

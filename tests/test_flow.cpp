@@ -3,10 +3,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include "rbc/units.hpp"
+#include <omp.h>
+
+#include "rbc/membrane_terms.hpp"
 #include "runner.hpp"
 
 using namespace rbc;
@@ -50,4 +54,151 @@ TEST(HagenPoiseuille, FlowRateInGmshTube) {
               a, dp, Q, Q_exact, 100 * (Q / Q_exact - 1), s.steps, log.str().c_str());
   EXPECT_LT(std::abs(Q / Q_exact - 1), 0.05);
   EXPECT_EQ(r.escaped_count(), 0u);
+}
+
+// N steps, checkpoint, resume, N more == 2N uninterrupted, bit for bit, on one thread.
+TEST(Checkpoint, ResumeIsBitForBit) {
+  omp_set_num_threads(1);
+  const std::vector<std::string> base = {"geometry.type=channel", "channel.length=6", "channel.height=5",
+                                         "channel.width=5", "channel.plate_velocity=0.01", "sph.dp=0.5",
+                                         "drive.inlet_pressure=2.0", "run.vtk=false", "run.checkpoint_interval=0",
+                                         "run.end_time=1.0"};
+  auto with = [&](std::vector<std::string> extra) {
+    auto v = base;
+    v.insert(v.end(), extra.begin(), extra.end());
+    return v;
+  };
+  const int N = 60;
+  std::ostringstream log;
+  const std::string da = tmpdir("ck_a"), db = tmpdir("ck_b");
+  flow::Runner a(scene(with({"run.output_dir=" + da, "run.max_steps=" + std::to_string(2 * N)})), log);
+  ASSERT_EQ(a.run(), flow::RunStatus::finished);
+  flow::Runner b(scene(with({"run.output_dir=" + db, "run.max_steps=" + std::to_string(N)})), log);
+  ASSERT_EQ(b.run(), flow::RunStatus::finished);  // writes db/checkpoint.h5 at the end
+  flow::Runner c = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
+  ASSERT_EQ(c.run(), flow::RunStatus::finished);
+  EXPECT_EQ(c.solver().steps, 2 * N);
+  EXPECT_EQ(a.solver().time, c.solver().time);
+  auto& pa = a.particles();
+  auto& pc = c.particles();
+  ASSERT_EQ(pa.size(), pc.size());
+  size_t differing = 0;
+  pa.for_each_field([&](const char* name, auto& va) {
+    pc.for_each_field([&](const char* nc, auto& vc) {
+      if (std::string(name) != nc) return;
+      if constexpr (std::is_same_v<decltype(va), decltype(vc)>) {
+        for (size_t i = 0; i < va.size(); ++i) differing += !(va[i] == vc[i]);
+      }
+    });
+  });
+  EXPECT_EQ(differing, 0u);
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+namespace {
+double total_mass(const sph::ParticleSet& p) {
+  double m = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (!p.is_wall(i)) m += p.m[i];
+  return m;
+}
+double mean_speed(const sph::ParticleSet& p) {
+  double s = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (!p.is_wall(i)) {
+      s += std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+      ++n;
+    }
+  return s / n;
+}
+}  // namespace
+
+// The S2 stenosed capillary at the quick preset: driven at 1000 Pa it flows, stays inside its
+// walls and keeps its mass; not driven, it stays at rest.
+TEST(StenosedCapillary, QuiescentStaysAtRestDrivenFlows) {
+  std::ostringstream log;
+  const std::vector<std::string> common = {"sph.dp=0.5", "run.vtk=false", "run.end_time=0.02", "run.checkpoint_interval=0"};
+  auto cfg = [&](std::string p, std::string dir, std::vector<std::string> extra = {}) {
+    auto v = common;
+    v.push_back("drive.inlet_pressure=" + p);
+    v.push_back("run.output_dir=" + tmpdir(dir));
+    v.insert(v.end(), extra.begin(), extra.end());
+    return scene(v);
+  };
+  flow::Runner driven(cfg("1000", "driven"), log);
+  const size_t n0 = driven.particles().size();
+  const double m0 = total_mass(driven.particles());
+  ASSERT_EQ(driven.run(), flow::RunStatus::finished) << driven.message();
+  const double u_driven = mean_speed(driven.particles());
+  EXPECT_EQ(driven.particles().size(), n0);
+  EXPECT_EQ(driven.escaped_count(), 0u);
+  EXPECT_NEAR(total_mass(driven.particles()), m0, 1e-12 * m0);
+  EXPECT_GT(driven.flow_rate_mean(), 0.0);
+
+  // Same sound speed as the driven case, and a background pressure as large as the drive, so
+  // that any imbalance of the wall treatment at the curved gmsh wall would set the fluid moving.
+  std::ostringstream c;
+  c.precision(17);
+  c << driven.solver().params().c;
+  flow::Runner still(cfg("0", "quiescent", {"sph.sound_speed=" + c.str(), "sph.background_pressure=1000"}), log);
+  ASSERT_EQ(still.run(), flow::RunStatus::finished) << still.message();
+  const double v_max = still.solver().stats().max_speed;
+  std::printf("stenosed capillary (dp 0.5): driven mean speed %.4e m/s; quiescent max speed %.4e m/s = %.3f%%\n",
+              u_driven, v_max, 100 * v_max / u_driven);
+  EXPECT_LE(v_max, 0.005 * u_driven);
+}
+
+// A user's closed surface (here: the gmsh capillary written as ASCII STL) seeds like the
+// built-in capillary.
+TEST(UserSurface, StlSeedsLikeTheBuiltInCapillary) {
+  const flow::CapillaryProfile prof({20.0, 10.0, 10.0, 6.8, 3.2, 0.0, 10.0});
+  const auto surf = flow::build_capillary_surface(prof, 0.5);
+  const std::string dir = tmpdir("stl");
+  fs::create_directories(dir);
+  const std::string stl = dir + "/capillary.stl";
+  {
+    std::ofstream f(stl);
+    f.precision(17);
+    f << "solid capillary\n";
+    for (const auto& t : surf.triangles) {
+      f << "facet normal 0 0 0\nouter loop\n";
+      for (int v : t) f << "vertex " << surf.x(0, v) << ' ' << surf.x(1, v) << ' ' << surf.x(2, v) << '\n';
+      f << "endloop\nendfacet\n";
+    }
+    f << "endsolid capillary\n";
+  }
+  const auto loaded = flow::load_surface(stl, true);
+  EXPECT_EQ(loaded.triangles.size(), surf.triangles.size());
+  size_t caps = 0, caps_built = 0;
+  for (auto c : loaded.cap) caps += c;
+  for (auto c : surf.cap) caps_built += c;
+  EXPECT_EQ(caps, caps_built);
+  const flow::SurfaceQuery qa(surf), qb(loaded);
+  const auto a = flow::seed_surface(surf, qa, 0.5, 3, true, 1.025, 1.025);
+  const auto b = flow::seed_surface(loaded, qb, 0.5, 3, true, 1.025, 1.025);
+  EXPECT_EQ(a.fluid, b.fluid);
+  EXPECT_EQ(a.wall, b.wall);
+  // fluid fills the tube: volume of the fluid lattice ~ volume inside the surface
+  const double Vsurf = enclosed_volume(Topology::from_triangles(static_cast<int>(surf.x.cols()), surf.triangles), surf.x);
+  EXPECT_NEAR(a.fluid * std::pow(a.dp, 3) / Vsurf, 1.0, 0.03);
+}
+
+TEST(CapillaryProfile, TransitionGeometryAndErrors) {
+  const flow::CapillaryProfile s2({57.2, 10.0, 10.0, 6.8, 3.2, 0.0, 30.0});
+  EXPECT_NEAR(s2.transition_in_length(), 4.2332, 1e-4);  // SCENARIOS.md: ~4.23 um
+  EXPECT_DOUBLE_EQ(s2.radius(30.0), 3.4);
+  EXPECT_DOUBLE_EQ(s2.radius(10.0), 5.0);
+  EXPECT_NEAR(s2.radius(30.0 - 0.5 * s2.transition_in_length()), 0.5 * (5.0 + 3.4), 1e-9);  // arcs meet half way down
+  // continuity and monotonicity across the transition
+  double prev = s2.radius(25.0);
+  for (double x = 25.0; x <= 30.0; x += 0.01) {
+    EXPECT_LE(s2.radius(x), prev + 1e-12);
+    EXPECT_LT(std::abs(s2.radius(x) - prev), 0.02);
+    prev = s2.radius(x);
+  }
+  EXPECT_THROW(flow::CapillaryProfile({57.2, 10.0, 10.0, 6.8, 0.7, 0.0, 30.0}), std::invalid_argument);   // R too small
+  EXPECT_THROW(flow::CapillaryProfile({57.2, 10.0, 10.0, 6.0, 3.5, 60.0, 30.0}), std::invalid_argument);  // too long
+  EXPECT_THROW(flow::CapillaryProfile({-1.0, 10.0, 10.0, 6.0, 3.5, 0.0, 30.0}), std::invalid_argument);
+  EXPECT_THROW(flow::CapillaryProfile({57.2, 10.0, 10.0, 12.0, 3.5, 0.0, 30.0}), std::invalid_argument);
 }
