@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_membrane bench_membrane.cpp)
 target_link_libraries(bench_membrane PRIVATE rbc_common shapegen_lib benchmark::benchmark)
+add_executable(bench_flow bench_flow.cpp)
+target_link_libraries(bench_flow PRIVATE flowsolver_lib)

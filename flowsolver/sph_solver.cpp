@@ -101,19 +101,30 @@ void SphSolver::compute_forces() {
 void SphSolver::wall_boundary() {
   const size_t n = p_.size();
   const double c2 = prm_.c * prm_.c;
-  const double h2 = (2 * prm_.h) * (2 * prm_.h);
+  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
+  const double inv_h = 1.0 / prm_.h, w0 = kernel_.W(0.0);
+  double L[3], hL[3];
+  for (int a = 0; a < 3; ++a) {
+    L[a] = box_.periodic[a] ? box_.length(a) : 0.0;
+    hL[a] = box_.periodic[a] ? 0.5 * box_.length(a) : 1e300;
+  }
 #pragma omp parallel for schedule(dynamic, 512)
   for (size_t w = 0; w < n; ++w) {
     if (!p_.is_wall(w)) continue;
     double sw = 0, sp = 0, srho0 = 0, svx = 0, svy = 0, svz = 0;
-    for (std::uint32_t f : list_.of(w)) {
-      if (p_.is_wall(f)) continue;
-      const double dx = box_.wrap_delta(0, p_.x[w] - p_.x[f]);
-      const double dy = box_.wrap_delta(1, p_.y[w] - p_.y[f]);
-      const double dz = box_.wrap_delta(2, p_.z[w] - p_.z[f]);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= h2) continue;
-      const double W = kernel_.W(std::sqrt(r2));
+    for (std::uint32_t f : list_.of(w)) {  // wall lists hold fluid particles only
+      double dx = p_.x[w] - p_.x[f], dy = p_.y[w] - p_.y[f], dz = p_.z[w] - p_.z[f];
+      dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
+      dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
+      dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      double W;
+      if (wendland) {  // branch-free Wendland C2, 0 beyond the support
+        const double q = r * inv_h, t = std::max(0.0, 1.0 - 0.5 * q), t2 = t * t;
+        W = w0 * t2 * t2 * (2.0 * q + 1.0);
+      } else {
+        W = kernel_.W(r);
+      }
       const auto& sp_f = prm_.species[p_.species[f]];
       // walls do not accelerate (fixed or moving at constant velocity)
       const double gdotr = sp_f.g[0] * dx + sp_f.g[1] * dy + sp_f.g[2] * dz;
@@ -166,6 +177,8 @@ void SphSolver::pack() {
     q.diffuse = wall ? 0.0 : 1.0;
     q.m = p_.m[i];
     q.rho = p_.rho[i];
+    q.inv_rho = 1.0 / p_.rho[i];
+    q.pad = 0;
   }
 }
 
@@ -193,7 +206,9 @@ struct GenericGrad {
 // fluid-wall pair is one-sided. Every thread accumulates into its own arrays, summed in thread
 // order afterwards: with a static schedule the result is reproducible for a given thread
 // count (and bit-for-bit between runs on one thread).
-template <class Grad>
+// The periodic axes are template parameters: the minimum-image correction costs nothing on
+// the other axes.
+template <class Grad, bool PX, bool PY, bool PZ>
 void SphSolver::fluid_rates_with(const Grad& grad) {
   const size_t n = p_.size();
   const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
@@ -214,14 +229,14 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
       const Packed& a = pk[i];
-      const double rhoi = a.rho, inv_rhoi = 1.0 / rhoi;
+      const double rhoi = a.rho, inv_rhoi = a.inv_rho;
       double ax = 0, ay = 0, az = 0, dr = 0;
       for (std::uint32_t j : list_.of(i)) {
         const Packed& b = pk[j];
         double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-        dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
-        dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
-        dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
+        if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
+        if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
+        if constexpr (PZ) dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
         const double r2 = dx * dx + dy * dy + dz * dz;
         const double F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
         // (no early exit beyond the support: a branch costs more than the arithmetic)
@@ -239,7 +254,7 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
         az += b.m * fp * dz + vi * fv * vz;
         dr += b.V * (rhoi * cont - ddev);
         if (b.diffuse != 0.0) {  // a fluid partner: apply the reaction
-          const double vj = a.V / b.rho;
+          const double vj = a.V * b.inv_rho;
           double* Aj = A + 4 * static_cast<size_t>(j);
           Aj[0] -= a.m * fp * dx + vj * fv * vx;
           Aj[1] -= a.m * fp * dy + vj * fv * vy;
@@ -274,10 +289,23 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
   }
 }
 
+template <class Grad>
+void SphSolver::fluid_rates_dispatch(const Grad& g) {
+  const auto& P = box_.periodic;
+  const int mask = P[0] | (P[1] << 1) | (P[2] << 2);
+  switch (mask) {
+    case 0: return fluid_rates_with<Grad, false, false, false>(g);
+    case 1: return fluid_rates_with<Grad, true, false, false>(g);
+    case 5: return fluid_rates_with<Grad, true, false, true>(g);
+    case 7: return fluid_rates_with<Grad, true, true, true>(g);
+    default: return fluid_rates_with<Grad, true, true, true>(g);  // correct for any mask
+  }
+}
+
 void SphSolver::fluid_rates() {
   pack();
-  if (prm_.kernel == sph::KernelType::wendland_c2) fluid_rates_with(WendlandGrad(kernel_));
-  else fluid_rates_with(GenericGrad{&kernel_});
+  if (prm_.kernel == sph::KernelType::wendland_c2) fluid_rates_dispatch(WendlandGrad(kernel_));
+  else fluid_rates_dispatch(GenericGrad{&kernel_});
 }
 
 double SphSolver::choose_dt() {

@@ -72,12 +72,14 @@ class SphSolver {
   void compute_forces();
   void wall_boundary();
   void fluid_rates();
-  template <class Grad>
+  template <class Grad, bool PX, bool PY, bool PZ>
   void fluid_rates_with(const Grad& grad);
+  template <class Grad>
+  void fluid_rates_dispatch(const Grad& grad);
   void pack();
-  // Per-particle data that the pair loop reads of its neighbours, packed in one 128-byte record
+  // Per-particle data that the pair loop reads of its neighbours, packed in one 144-byte record
   // so that one neighbour costs two cache lines instead of a dozen scattered loads.
-  struct alignas(64) Packed {
+  struct alignas(16) Packed {
     double x, y, z;
     double vx, vy, vz;     // velocity for viscosity (walls: mirrored, Adami)
     double cvx, cvy, cvz;  // velocity for continuity (walls: their own)
@@ -86,7 +88,7 @@ class SphSolver {
     double mu;             // viscosity (walls: plasma's)
     double dev;            // (rho - rho0) for density diffusion; 0 for walls
     double diffuse;        // 1 for fluid, 0 for walls
-    double m, rho;
+    double m, rho, inv_rho, pad;
   };
   std::vector<Packed> pk_;
   std::vector<std::vector<double>> acc_;  // per-thread accumulators of the pair loop

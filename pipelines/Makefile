@@ -64,6 +64,7 @@ demo: s0
 
 bench: build
 	$(BUILD)/bench/bench_membrane
+	$(BUILD)/bench/bench_flow 300 0.4
 
 clean:
 	rm -rf $(RESULTS)
