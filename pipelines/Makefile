@@ -4,6 +4,8 @@
 #   make -C pipelines s0       rest shape, paper preset (954 nodes)
 #   make -C pipelines s0-quick rest shape, quick preset (600 nodes)
 #   make -C pipelines s0-published   the published bending form, for comparison
+#   make -C pipelines s2-plasma        plasma-only flow in the S2 capillary (paper, dp 0.4)
+#   make -C pipelines s2-plasma-quick  the same at the quick preset (dp 0.5)
 #   make -C pipelines bench    benchmarks
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -16,9 +18,10 @@ RESULTS ?= $(ROOT)/results
 JOBS    ?= 2
 PYTHON  := /usr/bin/python3
 SHAPEGEN := $(BUILD)/shapegen/shapegen
+FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
 
-.PHONY: all demo test deps build s0 s0-quick s0-published bench clean
+.PHONY: all demo test deps build s0 s0-quick s0-published s2-plasma s2-plasma-quick bench clean
 
 all: demo
 
@@ -52,6 +55,19 @@ $(SHAPEGEN): | build ;
 s0: build $(RESULTS)/s0/rbc_profile.png
 s0-quick: build $(RESULTS)/s0-quick/rbc_profile.png
 s0-published: build $(RESULTS)/s0-published/rbc_profile.png
+
+# ---- plasma-only flow (flowsolver) ----
+# $(1): output dir, $(2): scene file
+define flow_rule
+$(1)/flow.h5: $(2) $(FLOWSOLVER) | build
+	$(FLOWSOLVER) $(2) --set run.output_dir=$(1)
+endef
+$(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(CURDIR)/configs/s2_plasma_paper.toml))
+$(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(CURDIR)/configs/s2_plasma_quick.toml))
+$(FLOWSOLVER): | build ;
+
+s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
+s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5
 
 demo: s0
 	@echo ""
