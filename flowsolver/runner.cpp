@@ -72,15 +72,17 @@ double Runner::flow_rate_mean() const {
   return q / scene_.flow_length;
 }
 
+// Q at the section: sum of V v_x weighted by a hat function of half-width 2 dp around the
+// plane (integral 1). A box of width dp would jump each time a particle enters or leaves it.
 double Runner::flow_rate_section() const {
-  const double dp = scene_.sph.dp;
+  const double w = 2.0 * scene_.sph.dp;
   double q = 0;
   for (size_t i = 0; i < particles_.size(); ++i) {
     if (particles_.is_wall(i)) continue;
-    const double d = scene_.box.wrap_delta(0, particles_.x[i] - scene_.section_x);
-    if (std::abs(d) < 0.5 * dp) q += particles_.m[i] / particles_.rho[i] * particles_.vx[i];
+    const double d = std::abs(scene_.box.wrap_delta(0, particles_.x[i] - scene_.section_x));
+    if (d < w) q += particles_.m[i] / particles_.rho[i] * particles_.vx[i] * (1.0 - d / w) / w;
   }
-  return q / dp;
+  return q;
 }
 
 size_t Runner::escaped_count() const {

@@ -34,7 +34,7 @@ class Runner {
 
   // Diagnostics of the current state.
   double kinetic_energy() const;
-  double flow_rate_section() const;  // sum over a slab of width dp at section_x of V v_x / dp
+  double flow_rate_section() const;  // sum of V v_x, hat-weighted (half-width 2 dp) at section_x
   double flow_rate_mean() const;     // sum V v_x / L
   size_t escaped_count() const;
 
