@@ -4,6 +4,7 @@ add_library(flowsolver_lib
   surface_query_cgal.cpp
   seeding.cpp
   sph_solver.cpp
+  cells.cpp
   scene.cpp
   runner.cpp)
 target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

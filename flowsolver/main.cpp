@@ -29,12 +29,12 @@ int main(int argc, char** argv) {
   try {
     if (!resume_path.empty() && !scene_path.empty())
       throw config::ConfigError("give either a scene file or --resume, not both");
-    std::optional<flow::Runner> runner;
+    std::unique_ptr<flow::Runner> runner;
     if (!resume_path.empty()) {
-      runner.emplace(flow::Runner::resume(resume_path, overrides, std::cout));
+      runner = flow::Runner::resume(resume_path, overrides, std::cout);
     } else {
       const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
-      runner.emplace(cfg, std::cout);
+      runner = std::make_unique<flow::Runner>(cfg, std::cout);
     }
     const auto status = runner->run();
     if (status == flow::RunStatus::unstable) {

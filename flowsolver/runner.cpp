@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "rbc/h5.hpp"
+#include "rbc/measures.hpp"
 #include "rbc/io.hpp"
 #include "rbc/units.hpp"
 #include "rbc/version.hpp"
@@ -53,6 +54,11 @@ void Runner::setup_solver(bool resume) {
   const int threads = static_cast<int>(scene_.cfg.integer("run.threads"));
   if (threads > 0) omp_set_num_threads(threads);
   solver_ = std::make_unique<SphSolver>(particles_, scene_.box, scene_.sph);
+  if (scene_.cells) {
+    scene_.cells->reindex(particles_);
+    solver_->external_forces = [this](sph::ParticleSet& p) { scene_.cells->apply_forces(p, scene_.box); };
+    solver_->on_reorder = [this](const std::vector<std::uint32_t>&) { scene_.cells->reindex(particles_); };
+  }
   solver_->initialize(resume);
 }
 
@@ -103,6 +109,7 @@ void Runner::sample() {
   series_.flow_rate_mean.push_back(flow_rate_mean() * ms);
   series_.max_density_error.push_back(st.max_density_error);
   series_.max_speed.push_back(st.max_speed);
+  if (scene_.cells) sample_cells(false);
   const double si = scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
                                                                 : 0.1 * scene_.cfg.real("run.output_interval") * ms;
   next_sample_ = solver_->time + si;
@@ -137,6 +144,10 @@ void Runner::write_outputs() {
     s << "step " << solver_->steps << " (t = " << solver_->time / ms << " ms): " << esc
       << " fluid particles escaped the walls";
     message_ = s.str();
+  }
+  if (scene_.cells) {
+    sample_cells(true);
+    write_cells();
   }
   write_series();
   next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
@@ -178,6 +189,98 @@ void Runner::write_outputs() {
   }
 }
 
+long Runner::wrong_side_count(size_t c, const Points& x) const {
+  const auto& cells = *scene_.cells;
+  WallSurface ws{x, cells.file().topo.triangles, std::vector<std::uint8_t>(cells.file().topo.triangles.size(), 0)};
+  const SurfaceQuery q(ws);
+  const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
+  long n = 0;
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    const auto s = static_cast<sph::Species>(particles_.species[i]);
+    const bool own_cyt = s == sph::Species::cytoplasm && particles_.cell[i] == static_cast<std::int32_t>(c);
+    if (s != sph::Species::plasma && !own_cyt) continue;
+    // unwrap next to the cell
+    const double px = x(0, 0) + scene_.box.wrap_delta(0, particles_.x[i] - x(0, 0));
+    const double py = x(1, 0) + scene_.box.wrap_delta(1, particles_.y[i] - x(1, 0));
+    const double pz = x(2, 0) + scene_.box.wrap_delta(2, particles_.z[i] - x(2, 0));
+    const bool in_box = px >= lo(0) && px <= hi(0) && py >= lo(1) && py <= hi(1) && pz >= lo(2) && pz <= hi(2);
+    if (own_cyt) n += !in_box || !q.inside(px, py, pz);
+    else if (in_box) n += q.inside(px, py, pz);
+  }
+  return n;
+}
+
+void Runner::sample_cells(bool count_wrong_side) {
+  const auto& cells = *scene_.cells;
+  const auto& topo = cells.file().topo;
+  for (size_t c = 0; c < cells.count(); ++c) {
+    const Points x = cells.positions(particles_, scene_.box, c);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    Points vel(3, x.cols());
+    cells.velocities(particles_, c, vel);
+    v = vel.rowwise().mean();
+    const double DI = scene_.channel ? deformation_index(x, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
+                                     : capillary_deformation_index(x, Eigen::Vector3d::UnitX());
+    CellRow row{solver_->time / ms, static_cast<int>(c) + 1, centroid(x), v, DI,
+                surface_area(topo, x) / cells.file().ref.A0, enclosed_volume(topo, x) / enclosed_volume(topo, cells.file().rest),
+                normalized_bending_energy(topo, x, cells.file().ref.rest_angle), cells.membrane().energies(x),
+                count_wrong_side ? wrong_side_count(c, x) : -1};
+    cell_rows_.push_back(row);
+  }
+}
+
+void Runner::write_cells() {
+  const auto& cells = *scene_.cells;
+  // CSV of every sample so far
+  std::ostringstream s;
+  s.precision(10);
+  s << "# flowsolver per-cell diagnostics; " << version_string() << "\n";
+  s << "# cell 1 is the one nearest the constriction; energies in J; V/V0 relative to the rest shape's volume\n";
+  s << "time_ms,cell,x_um,y_um,z_um,vx_m_per_s,vy_m_per_s,vz_m_per_s,DI,A_over_A0,V_over_V0,Eb_over_Kb_um,E_total_J";
+  for (const auto& n : cell_rows_.empty() ? std::vector<std::string>{} : cell_rows_.front().energy.names) s << ",E_" << n << "_J";
+  s << ",wrong_side\n";
+  for (const auto& r : cell_rows_) {
+    s << r.time << ',' << r.cell << ',' << r.centroid(0) << ',' << r.centroid(1) << ',' << r.centroid(2) << ','
+      << r.velocity(0) << ',' << r.velocity(1) << ',' << r.velocity(2) << ',' << r.DI << ',' << r.area_ratio << ','
+      << r.volume_ratio << ',' << r.Eb_over_Kb << ',' << r.energy.total / J;
+    for (double e : r.energy.values) s << ',' << e / J;
+    s << ',' << r.wrong_side << '\n';
+  }
+  io::write_text_file((fs::path(dir_) / "cells.csv").string(), s.str());
+  // membranes of all cells in one surface file
+  const auto& topo = cells.file().topo;
+  const long N = topo.num_nodes;
+  const long nc = static_cast<long>(cells.count());
+  Points x(3, N * nc);
+  std::vector<Triangle> tris;
+  std::vector<double> cid(N * nc), vel(3 * N * nc), frc(3 * N * nc), dens(N * nc);
+  for (long c = 0; c < nc; ++c) {
+    const Points xc = cells.positions(particles_, scene_.box, static_cast<size_t>(c));
+    Points vc(3, N), fc(3, N);
+    cells.velocities(particles_, static_cast<size_t>(c), vc);
+    cells.membrane().forces(xc, fc);
+    const auto ed = cells.membrane().node_energy_density(xc);
+    for (long n = 0; n < N; ++n) {
+      x.col(c * N + n) = xc.col(n);
+      cid[c * N + n] = static_cast<double>(c + 1);
+      for (int k = 0; k < 3; ++k) {
+        vel[3 * (c * N + n) + k] = vc(k, n);
+        frc[3 * (c * N + n) + k] = fc(k, n) / units::N;
+      }
+      dens[c * N + n] = ed[n] / J * 1e12;
+    }
+    for (auto t : topo.triangles) tris.push_back({t[0] + static_cast<int>(c * N), t[1] + static_cast<int>(c * N), t[2] + static_cast<int>(c * N)});
+  }
+  const Topology all = Topology::from_triangles(static_cast<int>(N * nc), tris);
+  char name[64];
+  std::snprintf(name, sizeof name, "cells_%06zu.vtp", cells_pvd_.size());
+  vtk::write_surface((fs::path(dir_) / name).string(), all, x,
+                     {{"cell_id", 1, cid}, {"velocity_m_per_s", 3, vel}, {"force_N", 3, frc}, {"energy_density_J_per_m2", 1, dens}},
+                     {}, {version_string(), scene_.cfg.to_toml(), solver_->time / ms});
+  cells_pvd_.push_back({solver_->time / ms, name});
+  vtk::write_pvd((fs::path(dir_) / "cells.pvd").string(), cells_pvd_);
+}
+
 void Runner::write_checkpoint(const std::string& path) {
   io::AtomicFile af(path);
   {
@@ -207,6 +310,13 @@ void Runner::write_checkpoint(const std::string& path) {
       if constexpr (std::is_same_v<T, double>) g.write(name, v, 0, "internal (um, us, pg)");
       else g.write(name, to_i64(v), 0, "1");
     });
+    if (scene_.cells) {
+      auto c = f.create_group("cells");
+      std::vector<std::int64_t> ids;
+      for (size_t k = 0; k < scene_.cells->count(); ++k)
+        ids.insert(ids.end(), scene_.cells->node_ids(k).begin(), scene_.cells->node_ids(k).end());
+      c.write("node_ids", ids, static_cast<size_t>(scene_.cells->nodes_per_cell()), "1");
+    }
     auto s = f.create_group("series");
     s.write("time", series_.time, 0, "ms");
     s.write("step", series_.step, 0, "1");
@@ -220,7 +330,8 @@ void Runner::write_checkpoint(const std::string& path) {
   af.commit();
 }
 
-Runner Runner::resume(const std::string& path, const std::vector<std::string>& overrides, std::ostream& log) {
+std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vector<std::string>& overrides,
+                                       std::ostream& log) {
   auto f = h5::File::open_read(path);
   if (!f.has_attr("schema") || f.attr_string("schema") != kCheckpointSchema)
     throw io::IoError(path + ": not a flowsolver checkpoint");
@@ -232,7 +343,8 @@ Runner Runner::resume(const std::string& path, const std::vector<std::string>& o
       throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
   auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
   cfg.apply_overrides(overrides);
-  Runner r(log);
+  std::unique_ptr<Runner> rp(new Runner(log));
+  Runner& r = *rp;
   r.dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(r.dir_);
   r.scene_ = build_scene(cfg, false, r.particles_, log);
@@ -273,12 +385,22 @@ Runner Runner::resume(const std::string& path, const std::vector<std::string>& o
   r.series_.flow_rate_mean = s.read_double("flow_rate_mean");
   r.series_.max_density_error = s.read_double("max_density_error");
   r.series_.max_speed = s.read_double("max_speed");
+  if (r.scene_.cells) {
+    std::vector<size_t> dims;
+    const auto ids = f.group("cells").read_int("node_ids", &dims);
+    const size_t per = static_cast<size_t>(r.scene_.cells->nodes_per_cell());
+    if (dims.size() != 2 || dims[1] != per || dims[0] != r.scene_.cells->count())
+      throw io::IoError(path + ": /cells/node_ids does not match the scene's cells");
+    std::vector<std::vector<std::int64_t>> v(dims[0]);
+    for (size_t c = 0; c < dims[0]; ++c) v[c].assign(ids.begin() + c * per, ids.begin() + (c + 1) * per);
+    r.scene_.cells->set_node_ids(std::move(v));
+  }
   r.setup_solver(true);
   r.solver_->time = f.attr_double("time_us");
   r.solver_->steps = f.attr_int("steps");
   r.solver_->rebuilds = f.attr_int("rebuilds");
   log << "resumed " << path << " at step " << r.solver_->steps << ", t = " << r.solver_->time / ms << " ms\n";
-  return r;
+  return rp;
 }
 
 RunStatus Runner::run() {

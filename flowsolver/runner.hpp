@@ -15,6 +15,15 @@ struct Series {  // one row per sample
   std::vector<double> step;
 };
 
+struct CellRow {  // per-cell diagnostics at one sample
+  double time;
+  int cell;
+  Eigen::Vector3d centroid, velocity;
+  double DI, area_ratio, volume_ratio, Eb_over_Kb;
+  EnergyBreakdown energy;
+  long wrong_side;  // -1: not counted at this sample (counted at outputs)
+};
+
 enum class RunStatus { finished, interrupted, unstable };
 
 class Runner {
@@ -22,7 +31,11 @@ class Runner {
   // Fresh run: seeds particles.
   Runner(const config::Config& cfg, std::ostream& log);
   // Resume from a checkpoint; `overrides` may change run.* keys only.
-  static Runner resume(const std::string& checkpoint, const std::vector<std::string>& overrides, std::ostream& log);
+  static std::unique_ptr<Runner> resume(const std::string& checkpoint, const std::vector<std::string>& overrides,
+                                        std::ostream& log);
+  // The solver refers to this object's particles: not copyable, not movable.
+  Runner(const Runner&) = delete;
+  Runner& operator=(const Runner&) = delete;
 
   RunStatus run();
   const std::string& message() const { return message_; }
@@ -30,6 +43,7 @@ class Runner {
   SphSolver& solver() { return *solver_; }
   const Scene& scene() const { return scene_; }
   const Series& series() const { return series_; }
+  const std::vector<CellRow>& cell_rows() const { return cell_rows_; }
   void write_checkpoint(const std::string& path);
 
   // Diagnostics of the current state.
@@ -44,13 +58,17 @@ class Runner {
   void sample();
   void write_outputs();
   void write_series();
+  void sample_cells(bool count_wrong_side);
+  void write_cells();
+  long wrong_side_count(size_t c, const Points& x) const;
 
   std::ostream& log_;
   sph::ParticleSet particles_;
   Scene scene_;
   std::unique_ptr<SphSolver> solver_;
   Series series_;
-  std::vector<vtk::PvdEntry> pvd_;
+  std::vector<vtk::PvdEntry> pvd_, cells_pvd_;
+  std::vector<CellRow> cell_rows_;
   long output_index_ = 0;
   double next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;

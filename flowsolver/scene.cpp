@@ -54,6 +54,17 @@ const config::Schema& schema() {
     real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");
     s.add({"drive.inlet_pressure", Type::real, 1000.0, "Pa", "Inlet pressure (realised as a body force, periodic).", {}, {}});
     s.add({"drive.outlet_pressure", Type::real, 0.0, "Pa", "Outlet pressure.", {}, {}});
+    s.add({"cells.layout", Type::string, std::string("none"), "",
+           "Red blood cells: none; one cell (single, at cells.center_x); a train of cells.count cells, the "
+           "last one's centre at cells.l1 from the inlet, centres cells.spacing apart.", {}, {"none", "single", "train"}});
+    s.add({"cells.membrane_file", Type::string, std::string(""), "", "Membrane file from shapegen (HDF5).", {}, {}});
+    s.add({"cells.count", Type::integer, std::int64_t{1}, "", "Number of cells of a train.", at_least(1), {}});
+    real("cells.l1", 3.4, "um", "Train: distance from the last (upstream) cell's centre to the inlet x = 0.", non_negative());
+    real("cells.spacing", 4.0, "um", "Train: distance between consecutive centres.");
+    s.add({"cells.center_x", Type::real, -1.0, "um", "Single cell: x of the centre (negative: middle of the domain).", {}, {}});
+    s.add({"cells.axis", Type::string, std::string("x"), "", "Direction of the cells' symmetry axis.", {}, {"x", "y", "z"}});
+    s.add({"cells.kb_scale", Type::real, 1.0, "", "Factor on the membrane file's bending constant K_B (S4).", {}, {}});
+    real("cells.clearance", 0.5, "", "Plasma and cytoplasm are kept this many dp away from a membrane.");
     real("run.end_time", 0.02, "ms", "Simulated time to reach.");
     real("run.output_interval", 0.002, "ms", "Time between VTK outputs.");
     real("run.series_interval", 0.0, "ms", "Time between time-series samples (0: output_interval / 10).", non_negative());
@@ -77,7 +88,7 @@ bool Scene::escaped(double x, double y, double z) const {
 
 Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log) {
   using namespace units;
-  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0};
+  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0, nullptr};
   const double dp = cfg.real("sph.dp");
   const double h = cfg.real("sph.h_factor") * dp;
   const int layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
@@ -171,9 +182,37 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   }
   p.c = c;
   sc.max_density_error = cfg.real("sph.max_density_error");
+  if (seed) particles = std::move(seeded.particles);
+  // Red blood cells
+  const std::string layout = cfg.string("cells.layout");
+  if (layout != "none") {
+    const std::string mf = cfg.string("cells.membrane_file");
+    if (mf.empty()) throw config::ConfigError("key 'cells.membrane_file': required when cells.layout = \"" + layout + "\"");
+    MembraneFileData file = read_membrane_file(mf);
+    const std::string ax = cfg.string("cells.axis");
+    const Eigen::Vector3d axis = ax == "x" ? Eigen::Vector3d::UnitX() : ax == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+    std::vector<CellPlacement> pl;
+    const double cy = sc.channel ? 0.0 : 0.5 * (seeded.box.lo[1] + seeded.box.hi[1]);
+    const double cz = sc.channel ? 0.5 * seeded.box.length(2) : 0.5 * (seeded.box.lo[2] + seeded.box.hi[2]);
+    if (layout == "single") {
+      const double x = cfg.real("cells.center_x") >= 0 ? cfg.real("cells.center_x") : 0.5 * sc.flow_length;
+      pl.push_back({{x, cy, cz}, axis});
+    } else {
+      // numbered from the one nearest the constriction (1st) back to the inlet
+      const int n = static_cast<int>(cfg.integer("cells.count"));
+      for (int k = n - 1; k >= 0; --k) pl.push_back({{cfg.real("cells.l1") + k * cfg.real("cells.spacing"), cy, cz}, axis});
+    }
+    sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl), cfg.real("cells.kb_scale"));
+    if (seed) {
+      const size_t before = particles.size();
+      sc.cells->seed(particles, sc.query.get(), sc.channel ? 0.5 * sc.channel->height : 0.0,
+                     {p.dp, cfg.real("cells.clearance") * p.dp, S[int(Species::membrane)].rho0, S[int(Species::cytoplasm)].rho0});
+      log << "cells: " << sc.cells->count() << " x " << sc.cells->nodes_per_cell() << " membrane nodes; particles "
+          << before << " -> " << particles.size() << "\n";
+    }
+  }
   if (seed) {
-    particles = std::move(seeded.particles);
-    log << "seeded: " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "
+    log << "seeded (before cells): " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "
         << p.h << " um, " << layers << " wall layers. " << seeded.note << "\n";
   }
   sc.box = seeded.box;  // on resume the caller takes the box from the checkpoint

@@ -6,6 +6,7 @@
 #include <ostream>
 #include <string>
 
+#include "cells.hpp"
 #include "geometry.hpp"
 #include "rbc/config.hpp"
 #include "seeding.hpp"
@@ -27,6 +28,7 @@ struct Scene {
   double flow_length = 0;  // length the pressure drop acts over (periodic length)
   double section_x = 0;    // plane of the flow-rate diagnostic (narrowest section)
   double max_density_error = 0.05;
+  std::unique_ptr<Cells> cells;  // red blood cells, if any
   // True where a non-wall particle at (x, y, z) has left the fluid region.
   bool escaped(double x, double y, double z) const;
 };

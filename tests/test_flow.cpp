@@ -75,7 +75,8 @@ TEST(Checkpoint, ResumeIsBitForBit) {
   ASSERT_EQ(a.run(), flow::RunStatus::finished);
   flow::Runner b(scene(with({"run.output_dir=" + db, "run.max_steps=" + std::to_string(N)})), log);
   ASSERT_EQ(b.run(), flow::RunStatus::finished);  // writes db/checkpoint.h5 at the end
-  flow::Runner c = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
+  auto cp = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
+  flow::Runner& c = *cp;
   ASSERT_EQ(c.run(), flow::RunStatus::finished);
   EXPECT_EQ(c.solver().steps, 2 * N);
   EXPECT_EQ(a.solver().time, c.solver().time);

@@ -76,6 +76,16 @@ struct ParticleSet {
     });
   }
 
+  // Keeps the particles with keep[i] != 0, in order.
+  void compact(const std::vector<char>& keep) {
+    for_each_field([&](const char*, auto& v) {
+      size_t k = 0;
+      for (size_t i = 0; i < v.size(); ++i)
+        if (keep[i]) v[k++] = v[i];
+      v.resize(k);
+    });
+  }
+
   Positions positions() const { return {x, y, z}; }
   Positions reference_positions() const { return {x0, y0, z0}; }
   bool is_wall(size_t i) const { return species[i] == static_cast<std::uint8_t>(Species::wall); }

@@ -1,0 +1,165 @@
+// Red blood cells in flowsolver: placement, seeding, membrane forces from the same energy
+// shapegen minimised, and the rest state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "rbc/measures.hpp"
+#include "rbc/membrane_file.hpp"
+#include "rest_shape.hpp"
+#include "runner.hpp"
+
+using namespace rbc;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tmpdir(const std::string& name) {
+  const auto d = fs::temp_directory_path() / ("rbc_cells_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+// A 600-node rest shape (quick preset), made as shapegen makes it.
+const std::string& membrane_file() {
+  static const std::string path = [] {
+    const auto s = make_sphere_mesh(600, 3.1);
+    auto topo = std::make_shared<const Topology>(s.topo);
+    const auto ref = MembraneReference::from_sphere(*topo, s.x, 0.6);
+    const Membrane m(topo, ref, MembraneModuli::defaults());
+    shapegen::MinimizerOptions opt;
+    opt.progress_every = 0;
+    auto r = shapegen::minimize_rest_shape(m, shapegen::initial_shape(s.x, "oblate", 0.6), opt, nullptr);
+    r.x.colwise() -= centroid(r.x);
+    MembraneFileData d;
+    d.topo = s.topo;
+    d.rest = r.x;
+    d.sphere = s.x;
+    d.ref = ref;
+    d.ref.rest_angle = hinge_angles(s.topo, r.x);
+    d.moduli = m.moduli();
+    d.radius = 3.1;
+    d.reduced_volume = 0.6;
+    d.energies = m.energies(r.x);
+    d.program = "test";
+    d.version = "test";
+    d.config_toml = "";
+    const std::string p = tmpdir("membrane") + "/rbc600.h5";
+    write_membrane_file(p, d);
+    return p;
+  }();
+  return path;
+}
+
+config::Config scene(std::vector<std::string> over) { return config::Config::load(flow::schema(), "", over); }
+
+std::vector<std::string> tube(const std::string& dir) {
+  return {"capillary.length=16", "capillary.constriction_diameter=10", "capillary.constriction_x=8", "sph.dp=0.5",
+          "cells.layout=single", "cells.membrane_file=" + membrane_file(), "run.vtk=false",
+          "run.checkpoint_interval=0", "run.output_dir=" + dir};
+}
+
+}  // namespace
+
+TEST(Cells, MembraneEnergyEqualsShapegenAndForcesBalance) {
+  auto file = read_membrane_file(membrane_file());
+  const double E_file = file.energies.total;
+  flow::Cells cells(file, {{{8, 0, 0}, {1, 0, 0}}}, 1.0);
+  const auto x = cells.placed_shapes().front();
+  const auto e = cells.membrane().energies(x);
+  EXPECT_NEAR(e.total, E_file, 1e-9 * E_file);  // rotated and moved: equal to rounding
+  for (size_t k = 0; k < e.values.size(); ++k)
+    EXPECT_NEAR(e.values[k], file.energies.values[k], 1e-9 * E_file) << e.names[k];
+  Points f(3, x.cols());
+  cells.membrane().forces(x, f);
+  const double fmax = f.colwise().norm().maxCoeff();
+  Eigen::Vector3d F = f.rowwise().sum(), T = Eigen::Vector3d::Zero();
+  for (long i = 0; i < x.cols(); ++i) T += Eigen::Vector3d(x.col(i)).cross(Eigen::Vector3d(f.col(i)));
+  EXPECT_LT(F.norm(), 1e-10 * fmax * x.cols());
+  EXPECT_LT(T.norm(), 1e-9 * fmax * x.cols());
+  // the symmetry axis is turned to x: the cell is thin along x
+  EXPECT_LT(extent(x, Eigen::Vector3d::UnitX()), 2.5);
+  EXPECT_GT(extent(x, Eigen::Vector3d::UnitY()), 7.0);
+}
+
+TEST(Cells, CytoplasmFillsTheRestVolumeAndPlasmaIsCleared) {
+  std::ostringstream log;
+  flow::Runner r(scene(tube(tmpdir("fill"))), log);
+  const auto& p = r.particles();
+  const auto& cells = *r.scene().cells;
+  double Vcyt = 0, Vmem = 0;
+  size_t nm = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.species[i] == static_cast<std::uint8_t>(sph::Species::cytoplasm)) Vcyt += p.m[i] / p.rho[i];
+    if (p.species[i] == static_cast<std::uint8_t>(sph::Species::membrane)) {
+      Vmem += p.m[i] / p.rho[i];
+      ++nm;
+    }
+  }
+  EXPECT_EQ(nm, 600u);
+  const double Vrest = enclosed_volume(cells.file().topo, cells.file().rest);
+  EXPECT_NEAR((Vcyt + 0.5 * Vmem) / Vrest, 1.0, 0.01);  // MODEL.md: within 1 %
+  ASSERT_FALSE(r.cell_rows().empty());
+  EXPECT_EQ(r.cell_rows().back().wrong_side, 0);
+}
+
+// MODEL.md / issue: an RBC at rest in quiescent plasma keeps its rest shape over 0.05 ms.
+TEST(Cells, RestingCellKeepsItsShape) {
+  std::ostringstream log;
+  auto v = tube(tmpdir("rest"));
+  v.push_back("drive.inlet_pressure=0");
+  v.push_back("run.end_time=0.05");
+  v.push_back("run.output_interval=0.01");
+  flow::Runner r(scene(v), log);
+  ASSERT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const auto& rows = r.cell_rows();
+  const auto& first = rows.front();
+  double worst_DI = 0, worst_V = 0, worst_A = 0;
+  long wrong = 0;
+  for (const auto& row : rows) {
+    worst_DI = std::max(worst_DI, std::abs(row.DI / first.DI - 1));
+    worst_V = std::max(worst_V, std::abs(row.volume_ratio - 1));
+    worst_A = std::max(worst_A, std::abs(row.area_ratio / first.area_ratio - 1));
+    wrong = std::max(wrong, row.wrong_side);
+  }
+  std::printf("resting cell over %.3f ms: max |DI/DI0 - 1| %.2e, |V/V0 - 1| %.2e, |A/A0 drift| %.2e, wrong side %ld\n",
+              rows.back().time, worst_DI, worst_V, worst_A, wrong);
+  EXPECT_LE(worst_DI, 0.01);
+  EXPECT_LE(worst_V, 0.01);
+  EXPECT_LE(worst_A, 0.01);
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(Cells, BadPlacementAndInputsAreRefused) {
+  std::ostringstream log;
+  auto expect_msg = [&](std::vector<std::string> v, const std::string& want) {
+    try {
+      flow::Runner r(scene(v), log);
+      ADD_FAILURE() << "expected an error containing: " << want;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  };
+  auto v = tube(tmpdir("bad1"));
+  v.push_back("capillary.inlet_diameter=8.4");
+  v.push_back("capillary.outlet_diameter=8.4");
+  v.push_back("capillary.constriction_diameter=8.4");
+  expect_msg(v, "of the wall; at least dp = 0.5");
+  v = tube(tmpdir("bad2"));
+  v.push_back("cells.layout=train");
+  v.push_back("cells.count=2");
+  v.push_back("cells.spacing=1.5");
+  expect_msg(v, "cells 1 and 2 come within");
+  v = tube(tmpdir("bad3"));
+  v.push_back("cells.kb_scale=0");
+  expect_msg(v, "cells.kb_scale");
+  v = tube(tmpdir("bad4"));
+  const std::string junk = tmpdir("junk") + "/junk.h5";
+  std::ofstream(junk) << "junk";
+  v.push_back("cells.membrane_file=" + junk);
+  expect_msg(v, "not an HDF5 file");
+}
