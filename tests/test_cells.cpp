@@ -163,3 +163,30 @@ TEST(Cells, BadPlacementAndInputsAreRefused) {
   v.push_back("cells.membrane_file=" + junk);
   expect_msg(v, "not an HDF5 file");
 }
+
+// An RBC in a straight periodic tube (d = 10 um) driven at the S2 pressure gradient moves
+// downstream, deforms (DI +10 % or more), stays off the wall and keeps its contents.
+TEST(Cells, DrivenCellMovesAndDeforms) {
+  std::ostringstream log;
+  auto v = tube(tmpdir("driven"));
+  v.push_back("drive.inlet_pressure=" + std::to_string(1000.0 * 16.0 / 57.2));
+  v.push_back("run.end_time=0.03");
+  v.push_back("run.output_interval=0.01");
+  flow::Runner r(scene(v), log);
+  ASSERT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const auto& rows = r.cell_rows();
+  const auto& a = rows.front();
+  const auto& b = rows.back();
+  const Points x = r.scene().cells->positions(r.particles(), r.scene().box, 0);
+  double rmax = 0;
+  for (long n = 0; n < x.cols(); ++n) rmax = std::max(rmax, std::hypot(x(1, n), x(2, n)));
+  long wrong = 0;
+  for (const auto& row : rows) wrong = std::max(wrong, row.wrong_side);
+  std::printf("driven cell: x %.3f -> %.3f um, u %.4f m/s, DI %.4f -> %.4f (+%.1f%%), max radius %.3f um, wrong side %ld\n",
+              a.centroid(0), b.centroid(0), b.velocity(0), a.DI, b.DI, 100 * (b.DI / a.DI - 1), rmax, wrong);
+  EXPECT_GT(b.centroid(0) - a.centroid(0), 1.0);
+  EXPECT_GT(b.velocity(0), 0.0);
+  EXPECT_GE(b.DI / a.DI, 1.10);
+  EXPECT_LT(rmax, 5.0 - 0.5 * 0.5);  // off the wall: at least dp/2 from the surface
+  EXPECT_EQ(wrong, 0);
+}
