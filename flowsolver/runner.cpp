@@ -221,6 +221,25 @@ void Runner::sample_cells(bool count_wrong_side) {
     v = vel.rowwise().mean();
     const double DI = scene_.channel ? deformation_index(x, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
                                      : capillary_deformation_index(x, Eigen::Vector3d::UnitX());
+    // path tracking: crossings and blocking
+    if (tracks_.size() != cells.count()) {
+      tracks_.assign(cells.count(), {});
+      for (size_t k = 0; k < cells.count(); ++k) tracks_[k].x = centroid(cells.positions(particles_, scene_.box, k))(0);
+    }
+    auto& tr = tracks_[c];
+    const double t = solver_->time / ms, xc = centroid(x)(0);
+    const double x_new = tr.x + scene_.box.wrap_delta(0, xc - tr.x);
+    if (tr.t_narrowest < 0 && tr.x < scene_.section_x && x_new >= scene_.section_x) tr.t_narrowest = t;
+    if (tr.t_outlet < 0 && x_new >= scene_.flow_length) tr.t_outlet = t;
+    tr.x = x_new;
+    const double blocked_speed = scene_.cfg.real("cells.blocked_speed");
+    if (v(0) < blocked_speed && t > 0) {
+      if (tr.slow_since < 0) tr.slow_since = t;
+      if (tr.t_blocked < 0 && t - tr.slow_since >= scene_.cfg.real("cells.blocked_time")) tr.t_blocked = t;
+    } else {
+      tr.slow_since = -1;
+      tr.t_blocked = -1;
+    }
     CellRow row{solver_->time / ms, static_cast<int>(c) + 1, centroid(x), v, DI,
                 surface_area(topo, x) / cells.file().ref.A0, enclosed_volume(topo, x) / enclosed_volume(topo, cells.file().rest),
                 normalized_bending_energy(topo, x, cells.file().ref.rest_angle), cells.membrane().energies(x),
@@ -247,6 +266,65 @@ void Runner::write_cells() {
     s << ',' << r.wrong_side << '\n';
   }
   io::write_text_file((fs::path(dir_) / "cells.csv").string(), s.str());
+  {
+    std::ostringstream e;
+    e.precision(10);
+    e << "# flowsolver cell events (ms; -1: not yet); " << version_string() << "\n";
+    e << "# narrowest section at x = " << scene_.section_x << " um, outlet at x = " << scene_.flow_length
+      << " um (along the path); blocked: axial velocity below " << scene_.cfg.real("cells.blocked_speed")
+      << " m/s for " << scene_.cfg.real("cells.blocked_time") << " ms\n";
+    e << "cell,x_path_um,t_narrowest_ms,t_outlet_ms,t_blocked_ms\n";
+    for (size_t c = 0; c < tracks_.size(); ++c)
+      e << c + 1 << ',' << tracks_[c].x << ',' << tracks_[c].t_narrowest << ',' << tracks_[c].t_outlet << ','
+        << tracks_[c].t_blocked << '\n';
+    io::write_text_file((fs::path(dir_) / "cell_events.csv").string(), e.str());
+  }
+  // the same as HDF5
+  {
+    io::AtomicFile af(fs::path(dir_) / "cells.h5");
+    {
+      auto f = h5::File::create(af.tmp_path());
+      f.attr("program", std::string("flowsolver"));
+      f.attr("version", version_string());
+      f.attr("scene", scene_.cfg.to_toml());
+      auto g = f.create_group("cells");
+      std::vector<double> t, cell, cx, cy, cz, vx, vy, vz, di, ar, vr, eb, et, ws;
+      std::vector<std::vector<double>> terms(cell_rows_.empty() ? 0 : cell_rows_.front().energy.values.size());
+      for (const auto& r : cell_rows_) {
+        t.push_back(r.time); cell.push_back(r.cell);
+        cx.push_back(r.centroid(0)); cy.push_back(r.centroid(1)); cz.push_back(r.centroid(2));
+        vx.push_back(r.velocity(0)); vy.push_back(r.velocity(1)); vz.push_back(r.velocity(2));
+        di.push_back(r.DI); ar.push_back(r.area_ratio); vr.push_back(r.volume_ratio); eb.push_back(r.Eb_over_Kb);
+        et.push_back(r.energy.total / J); ws.push_back(static_cast<double>(r.wrong_side));
+        for (size_t k = 0; k < terms.size(); ++k) terms[k].push_back(r.energy.values[k] / J);
+      }
+      g.write("time", t, 0, "ms");
+      g.write("cell", cell, 0, "1");
+      g.write("centroid_x", cx, 0, "um");
+      g.write("centroid_y", cy, 0, "um");
+      g.write("centroid_z", cz, 0, "um");
+      g.write("velocity_x", vx, 0, "m/s");
+      g.write("velocity_y", vy, 0, "m/s");
+      g.write("velocity_z", vz, 0, "m/s");
+      g.write("DI", di, 0, "1");
+      g.write("area_ratio", ar, 0, "1");
+      g.write("volume_ratio", vr, 0, "1");
+      g.write("Eb_over_Kb", eb, 0, "um");
+      g.write("energy_total", et, 0, "J");
+      for (size_t k = 0; k < terms.size(); ++k) g.write("energy_" + cell_rows_.front().energy.names[k], terms[k], 0, "J");
+      g.write("wrong_side", ws, 0, "1 (-1: not counted)");
+      std::vector<double> tn, to, tb, xp;
+      for (const auto& tr : tracks_) {
+        tn.push_back(tr.t_narrowest); to.push_back(tr.t_outlet); tb.push_back(tr.t_blocked); xp.push_back(tr.x);
+      }
+      auto ev = f.create_group("events");
+      ev.write("t_narrowest", tn, 0, "ms (-1: not yet)");
+      ev.write("t_outlet", to, 0, "ms (-1: not yet)");
+      ev.write("t_blocked", tb, 0, "ms (-1: not blocked)");
+      ev.write("x_path", xp, 0, "um");
+    }
+    af.commit();
+  }
   // membranes of all cells in one surface file
   const auto& topo = cells.file().topo;
   const long N = topo.num_nodes;
@@ -316,6 +394,25 @@ void Runner::write_checkpoint(const std::string& path) {
       for (size_t k = 0; k < scene_.cells->count(); ++k)
         ids.insert(ids.end(), scene_.cells->node_ids(k).begin(), scene_.cells->node_ids(k).end());
       c.write("node_ids", ids, static_cast<size_t>(scene_.cells->nodes_per_cell()), "1");
+      std::vector<double> tr;
+      for (const auto& t : tracks_) tr.insert(tr.end(), {t.x, t.t_narrowest, t.t_outlet, t.slow_since, t.t_blocked});
+      c.write("tracks", tr, 5, "um, ms, ms, ms, ms");
+      std::vector<double> rows;
+      std::string names;
+      for (const auto& r : cell_rows_) {
+        rows.insert(rows.end(), {r.time, double(r.cell), r.centroid(0), r.centroid(1), r.centroid(2), r.velocity(0),
+                                 r.velocity(1), r.velocity(2), r.DI, r.area_ratio, r.volume_ratio, r.Eb_over_Kb,
+                                 r.energy.total, double(r.wrong_side)});
+        rows.insert(rows.end(), r.energy.values.begin(), r.energy.values.end());
+      }
+      if (!cell_rows_.empty())
+        for (const auto& n : cell_rows_.front().energy.names) names += (names.empty() ? "" : ",") + n;
+      c.write("rows", rows, cell_rows_.empty() ? 0 : 14 + cell_rows_.front().energy.values.size(), "internal");
+      c.attr("energy_names", names);
+      std::ostringstream cp;
+      cp.precision(17);
+      for (const auto& e : cells_pvd_) cp << e.time << ' ' << e.file << '\n';
+      c.attr("pvd", cp.str());
     }
     auto s = f.create_group("series");
     s.write("time", series_.time, 0, "ms");
@@ -394,6 +491,30 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     std::vector<std::vector<std::int64_t>> v(dims[0]);
     for (size_t c = 0; c < dims[0]; ++c) v[c].assign(ids.begin() + c * per, ids.begin() + (c + 1) * per);
     r.scene_.cells->set_node_ids(std::move(v));
+    auto cg = f.group("cells");
+    const auto tr = cg.read_double("tracks");
+    for (size_t k = 0; k + 4 < tr.size(); k += 5) r.tracks_.push_back({tr[k], tr[k + 1], tr[k + 2], tr[k + 3], tr[k + 4]});
+    std::vector<std::string> names;
+    {
+      std::istringstream ns(cg.attr_string("energy_names"));
+      std::string n;
+      while (std::getline(ns, n, ',')) names.push_back(n);
+    }
+    std::vector<size_t> rd;
+    const auto rows = cg.read_double("rows", &rd);
+    const size_t w = 14 + names.size();
+    for (size_t k = 0; w > 14 && k + w <= rows.size(); k += w) {
+      CellRow row{rows[k], int(rows[k + 1]), {rows[k + 2], rows[k + 3], rows[k + 4]}, {rows[k + 5], rows[k + 6], rows[k + 7]},
+                  rows[k + 8], rows[k + 9], rows[k + 10], rows[k + 11], {}, long(rows[k + 13])};
+      row.energy.names = names;
+      row.energy.values.assign(rows.begin() + long(k + 14), rows.begin() + long(k + w));
+      row.energy.total = rows[k + 12];
+      r.cell_rows_.push_back(row);
+    }
+    std::istringstream cp(cg.attr_string("pvd"));
+    double t;
+    std::string file;
+    while (cp >> t >> file) r.cells_pvd_.push_back({t, file});
   }
   r.setup_solver(true);
   r.solver_->time = f.attr_double("time_us");
@@ -401,6 +522,15 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   r.solver_->rebuilds = f.attr_int("rebuilds");
   log << "resumed " << path << " at step " << r.solver_->steps << ", t = " << r.solver_->time / ms << " ms\n";
   return rp;
+}
+
+bool Runner::cells_stop() const {
+  const std::string& w = scene_.cfg.string("run.stop_when");
+  if (w == "end_time" || tracks_.empty()) return false;
+  if (w == "first_cell_at_narrowest") return tracks_.front().t_narrowest >= 0;
+  for (const auto& t : tracks_)
+    if (t.t_outlet < 0 && t.t_blocked < 0) return false;
+  return true;
 }
 
 RunStatus Runner::run() {
@@ -451,6 +581,13 @@ RunStatus Runner::run() {
         status = RunStatus::unstable;
         break;
       }
+    }
+    if (scene_.cells && cells_stop()) {
+      message_ = "stop condition run.stop_when = " + scene_.cfg.string("run.stop_when") + " met at step " +
+                 std::to_string(solver_->steps);
+      std::fprintf(stdout, "%s\n", message_.c_str());
+      message_.clear();
+      break;
     }
     if (ck > 0 && solver_->time >= next_checkpoint_) {
       next_checkpoint_ = solver_->time + ck;

@@ -24,6 +24,14 @@ struct CellRow {  // per-cell diagnostics at one sample
   long wrong_side;  // -1: not counted at this sample (counted at outputs)
 };
 
+struct CellTrack {          // per cell, along its path
+  double x = 0;             // centroid x unwrapped across the periodic seam (um)
+  double t_narrowest = -1;  // ms when the centroid first crossed the narrowest section
+  double t_outlet = -1;     // ms when it first reached x = L
+  double slow_since = -1;   // ms since when it moves slower than cells.blocked_speed
+  double t_blocked = -1;    // ms when it was found blocked
+};
+
 enum class RunStatus { finished, interrupted, unstable };
 
 class Runner {
@@ -44,6 +52,7 @@ class Runner {
   const Scene& scene() const { return scene_; }
   const Series& series() const { return series_; }
   const std::vector<CellRow>& cell_rows() const { return cell_rows_; }
+  const std::vector<CellTrack>& cell_tracks() const { return tracks_; }
   void write_checkpoint(const std::string& path);
 
   // Diagnostics of the current state.
@@ -69,6 +78,8 @@ class Runner {
   Series series_;
   std::vector<vtk::PvdEntry> pvd_, cells_pvd_;
   std::vector<CellRow> cell_rows_;
+  std::vector<CellTrack> tracks_;
+  bool cells_stop() const;
   long output_index_ = 0;
   double next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;

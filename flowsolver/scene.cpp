@@ -65,6 +65,12 @@ const config::Schema& schema() {
     s.add({"cells.axis", Type::string, std::string("x"), "", "Direction of the cells' symmetry axis.", {}, {"x", "y", "z"}});
     s.add({"cells.kb_scale", Type::real, 1.0, "", "Factor on the membrane file's bending constant K_B (S4).", {}, {}});
     real("cells.clearance", 0.5, "", "Plasma and cytoplasm are kept this many dp away from a membrane.");
+    real("cells.blocked_speed", 1e-4, "m/s", "A cell whose axial velocity stays below this ...", positive());
+    real("cells.blocked_time", 0.01, "ms", "... for this long is reported as blocked.");
+    s.add({"run.stop_when", Type::string, std::string("end_time"), "",
+           "Stop at run.end_time, or earlier when the 1st cell's centre reaches the narrowest section, or when every "
+           "cell has reached the outlet (x = L, counted along its path) or is blocked.", {},
+           {"end_time", "first_cell_at_narrowest", "cells_done"}});
     real("run.end_time", 0.02, "ms", "Simulated time to reach.");
     real("run.output_interval", 0.002, "ms", "Time between VTK outputs.");
     real("run.series_interval", 0.0, "ms", "Time between time-series samples (0: output_interval / 10).", non_negative());

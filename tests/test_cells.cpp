@@ -2,6 +2,8 @@
 // shapegen minimised, and the rest state.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -189,4 +191,37 @@ TEST(Cells, DrivenCellMovesAndDeforms) {
   EXPECT_GE(b.DI / a.DI, 1.10);
   EXPECT_LT(rmax, 5.0 - 0.5 * 0.5);  // off the wall: at least dp/2 from the surface
   EXPECT_EQ(wrong, 0);
+}
+
+// Checkpoints carry the cells: N steps + resume + N steps == 2N steps, bit for bit, one thread.
+TEST(Cells, CheckpointRoundTripWithCells) {
+  omp_set_num_threads(1);
+  std::ostringstream log;
+  auto base = tube("");
+  base.pop_back();
+  base.push_back("drive.inlet_pressure=100");
+  base.push_back("run.end_time=1");
+  const int N = 40;
+  auto with = [&](std::string dir, int steps) {
+    auto v = base;
+    v.push_back("run.output_dir=" + dir);
+    v.push_back("run.max_steps=" + std::to_string(steps));
+    return v;
+  };
+  const std::string da = tmpdir("cka"), db = tmpdir("ckb");
+  flow::Runner a(scene(with(da, 2 * N)), log);
+  ASSERT_EQ(a.run(), flow::RunStatus::finished);
+  flow::Runner b(scene(with(db, N)), log);
+  ASSERT_EQ(b.run(), flow::RunStatus::finished);
+  auto c = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
+  ASSERT_EQ(c->run(), flow::RunStatus::finished);
+  const auto xa = a.scene().cells->positions(a.particles(), a.scene().box, 0);
+  const auto xc = c->scene().cells->positions(c->particles(), c->scene().box, 0);
+  EXPECT_TRUE((xa.array() == xc.array()).all());
+  EXPECT_EQ(a.particles().vx, c->particles().vx);
+  EXPECT_EQ(a.particles().rho, c->particles().rho);
+  // the resumed run continues the diagnostics of the first part (plus the sample at the stop)
+  ASSERT_GT(c->cell_rows().size(), b.cell_rows().size());
+  for (size_t k = 0; k < b.cell_rows().size(); ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
+  omp_set_num_threads(omp_get_num_procs());
 }
