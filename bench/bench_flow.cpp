@@ -1,7 +1,10 @@
-// Flow benchmark: plasma-only flow in the S2 capillary (d_c = 6.8 um) at dp = 0.4 um for a fixed
-// number of steps, with 1 and 2 threads, each the median of 3 runs. Prints particle counts,
-// particle-steps per second (fluid particles x steps / wall second; wall particles reported
-// separately and not counted), wall seconds per simulated microsecond, and peak memory.
+// Flow benchmark (issues #3, #4): the S2 capillary (d_c = 6.8 um) at dp = 0.4 um,
+//  - plasma only, with 1 and 2 threads;
+//  - coupled: the five S2 cells (954-node membranes made here as shapegen makes them), 2 threads;
+// each for a fixed number of steps, the median of 3 runs. Prints particle counts,
+// particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
+// particles reported separately and not counted), wall seconds per simulated microsecond, the
+// share of time in the membrane forces, the coupled / plasma-only ratio, and peak memory.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -12,48 +15,106 @@
 #include <filesystem>
 #include <sstream>
 
+#include "rbc/measures.hpp"
+#include "rbc/membrane_file.hpp"
+#include "rest_shape.hpp"
 #include "runner.hpp"
 
 using namespace rbc;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string make_membrane(int nodes, const fs::path& dir) {
+  const auto s = make_sphere_mesh(nodes, 3.1);
+  auto topo = std::make_shared<const Topology>(s.topo);
+  const auto ref = MembraneReference::from_sphere(*topo, s.x, 0.6);
+  const Membrane m(topo, ref, MembraneModuli::defaults());
+  shapegen::MinimizerOptions opt;
+  opt.progress_every = 0;
+  auto r = shapegen::minimize_rest_shape(m, shapegen::initial_shape(s.x, "oblate", 0.6), opt, nullptr);
+  r.x.colwise() -= centroid(r.x);
+  MembraneFileData d{s.topo, r.x, s.x, ref, m.moduli(), 3.1, 0.6, m.energies(r.x), "bench_flow", "bench", ""};
+  d.ref.rest_angle = hinge_angles(s.topo, r.x);
+  const std::string p = (dir / ("rbc" + std::to_string(nodes) + ".h5")).string();
+  write_membrane_file(p, d);
+  return p;
+}
+
+struct Result {
+  size_t moving = 0, wall = 0;
+  double rate = 0, s_per_us = 0, membrane_share = 0;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+Result measure(const config::Config& cfg, int threads, int steps) {
+  std::vector<double> rates, spu, share;
+  Result out;
+  for (int rep = 0; rep < 3; ++rep) {
+    std::ostringstream log;
+    flow::Runner r(cfg, log);
+    omp_set_num_threads(threads);  // gmsh resets it during the set-up
+    auto& s = r.solver();
+    double t_mem = 0;
+    if (r.scene().cells) {
+      auto* cells = r.scene().cells.get();
+      const auto box = r.scene().box;
+      s.external_forces = [&t_mem, cells, box](sph::ParticleSet& p) {
+        const auto t0 = std::chrono::steady_clock::now();
+        cells->apply_forces(p, box);
+        t_mem += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+    }
+    const double sim0 = s.time;
+    const auto t1 = std::chrono::steady_clock::now();
+    for (int k = 0; k < steps; ++k) s.step();
+    const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    out.moving = out.wall = 0;
+    for (size_t i = 0; i < r.particles().size(); ++i) (r.particles().is_wall(i) ? out.wall : out.moving)++;
+    rates.push_back(out.moving * double(steps) / w / 1e6);
+    spu.push_back(w / (s.time - sim0));
+    share.push_back(t_mem / w);
+  }
+  out.rate = median(rates);
+  out.s_per_us = median(spu);
+  out.membrane_share = median(share);
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const int steps = argc > 1 ? std::atoi(argv[1]) : 300;
   const double dp = argc > 2 ? std::atof(argv[2]) : 0.4;
-  const auto dir = std::filesystem::temp_directory_path() / "rbc_bench_flow";
-  std::ostringstream log;
-  auto cfg = config::Config::load(flow::schema(), "",
-                                  {"sph.dp=" + std::to_string(dp), "run.vtk=false", "run.checkpoint_interval=0",
-                                   "run.output_interval=1000", "run.output_dir=" + dir.string()});
-  const int max_threads = omp_get_num_procs();
-  std::printf("# S2 capillary, plasma only, dp = %.2f um, %d steps per run, median of 3\n", dp, steps);
-  std::printf("%8s %12s %12s %16s %14s %14s\n", "threads", "fluid", "wall", "Mparticle-steps/s", "s_per_us", "setup_s");
+  const int nodes = argc > 3 ? std::atoi(argv[3]) : 954;
+  const auto dir = fs::temp_directory_path() / "rbc_bench_flow";
+  fs::create_directories(dir);
+  const std::vector<std::string> base = {"sph.dp=" + std::to_string(dp), "run.vtk=false", "run.checkpoint_interval=0",
+                                         "run.output_interval=1000", "run.output_dir=" + dir.string()};
+  auto plasma = config::Config::load(flow::schema(), "", base);
+  auto coupled_over = base;
+  coupled_over.insert(coupled_over.end(), {"cells.layout=train", "cells.count=5", "cells.l1=3.4", "cells.spacing=4.0",
+                                           "cells.membrane_file=" + make_membrane(nodes, dir)});
+  auto coupled = config::Config::load(flow::schema(), "", coupled_over);
+  std::printf("# S2 capillary (d_c 6.8 um), dp = %.2f um, %d steps per run, median of 3\n", dp, steps);
+  std::printf("%-10s %8s %10s %8s %18s %10s %15s\n", "case", "threads", "moving", "wall", "Mparticle-steps/s", "s_per_us",
+              "membrane_share");
+  Result ref;
   for (int threads : {1, 2}) {
-    if (threads > max_threads) break;
-    omp_set_num_threads(threads);
-    std::vector<double> rates, spu, setup;
-    size_t fluid = 0, wall = 0;
-    for (int rep = 0; rep < 3; ++rep) {
-      const auto t0 = std::chrono::steady_clock::now();
-      flow::Runner r(cfg, log);
-      omp_set_num_threads(threads);  // gmsh resets it during the set-up
-      auto& s = r.solver();
-      const auto t1 = std::chrono::steady_clock::now();
-      const double sim0 = s.time;
-      for (int k = 0; k < steps; ++k) s.step();
-      const auto t2 = std::chrono::steady_clock::now();
-      fluid = wall = 0;
-      for (size_t i = 0; i < r.particles().size(); ++i) (r.particles().is_wall(i) ? wall : fluid)++;
-      const double w = std::chrono::duration<double>(t2 - t1).count();
-      rates.push_back(fluid * double(steps) / w / 1e6);
-      spu.push_back(w / (s.time - sim0));
-      setup.push_back(std::chrono::duration<double>(t1 - t0).count());
-    }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
-    std::printf("%8d %12zu %12zu %16.3f %14.3f %14.2f\n", threads, fluid, wall, median(rates), median(spu), median(setup));
+    if (threads > omp_get_num_procs()) break;
+    const Result r = measure(plasma, threads, steps);
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma", threads, r.moving, r.wall, r.rate, r.s_per_us, "-");
+    ref = r;
   }
+  const int threads = std::min(2, omp_get_num_procs());
+  const Result c = measure(coupled, threads, steps);
+  std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,
+              100 * c.membrane_share);
+  std::printf("coupled / plasma-only particle-steps per second (%d threads): %.3f\n", threads, c.rate / ref.rate);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak memory (max RSS): %.1f MiB\n", ru.ru_maxrss / 1024.0);

@@ -39,6 +39,11 @@ Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
   dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(dir_);
   scene_ = build_scene(cfg, true, particles_, log_);
+  {
+    size_t wall = 0;
+    for (size_t i = 0; i < particles_.size(); ++i) wall += particles_.is_wall(i);
+    log_ << "particles: " << particles_.size() - wall << " moving, " << wall << " wall\n";
+  }
   setup_solver(false);
   if (scene_.query) {
     const Topology t = Topology::from_triangles(static_cast<int>(scene_.surface.x.cols()), scene_.surface.triangles);
@@ -150,6 +155,7 @@ void Runner::write_outputs() {
     write_cells();
   }
   write_series();
+  last_output_ = solver_->time;
   next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
   if (!scene_.cfg.boolean("run.vtk")) return;
   const auto& p = particles_;
@@ -607,7 +613,7 @@ RunStatus Runner::run() {
       last_time = solver_->time;
     }
   }
-  if (status != RunStatus::unstable) {
+  if (status != RunStatus::unstable && last_output_ != solver_->time) {
     sample();
     write_outputs();
     if (!message_.empty() && status == RunStatus::finished) status = RunStatus::unstable;

@@ -81,7 +81,7 @@ class Runner {
   std::vector<CellTrack> tracks_;
   bool cells_stop() const;
   long output_index_ = 0;
-  double next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
+  double last_output_ = -1, next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;
 };
 

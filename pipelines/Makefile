@@ -6,6 +6,7 @@
 #   make -C pipelines s0-published   the published bending form, for comparison
 #   make -C pipelines s2-plasma        plasma-only flow in the S2 capillary (paper, dp 0.4)
 #   make -C pipelines s2-plasma-quick  the same at the quick preset (dp 0.5)
+#   make -C pipelines s2-quick         S2, five RBCs, quick preset, until the 1st reaches the narrowest point
 #   make -C pipelines bench    benchmarks
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -20,8 +21,9 @@ PYTHON  := /usr/bin/python3
 SHAPEGEN := $(BUILD)/shapegen/shapegen
 FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
+PVSTAMP := $(BUILD)/.deps-paraview-ok
 
-.PHONY: all demo test deps build s0 s0-quick s0-published s2-plasma s2-plasma-quick bench clean
+.PHONY: all demo test deps build s0 s0-quick s0-published s2-plasma s2-plasma-quick s2-quick bench clean
 
 all: demo
 
@@ -35,7 +37,12 @@ build: deps
 	cmake -S $(ROOT) -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: build
+# The test suite also opens outputs in ParaView's pvbatch (installed here, not for the demo).
+$(PVSTAMP): $(ROOT)/scripts/install-deps.sh
+	$(ROOT)/scripts/install-deps.sh --with-paraview
+	mkdir -p $(BUILD) && touch $@
+
+test: build $(PVSTAMP)
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500
 
 # ---- S0 rest shape ----
@@ -66,10 +73,15 @@ $(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(CURDIR)/configs/s2_plasma_paper.t
 $(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(CURDIR)/configs/s2_plasma_quick.toml))
 $(FLOWSOLVER): | build ;
 
+# ---- S2: five RBCs through the stenosed capillary ----
+$(RESULTS)/s2-quick/cells.h5: $(CURDIR)/configs/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build
+	$(FLOWSOLVER) $< --set cells.membrane_file=$(RESULTS)/s0-quick/rbc.h5 --set run.output_dir=$(@D)
+s2-quick: build $(RESULTS)/s2-quick/cells.h5
+
 s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
 s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5
 
-demo: s0
+demo: s0 s2-quick
 	@echo ""
 	@echo "S0 rest shape done. Outputs in $(RESULTS)/s0/:"
 	@echo "  rbc.h5           membrane file (input of flowsolver; schema in README.md)"
@@ -77,6 +89,13 @@ demo: s0
 	@echo "  rbc_energy.csv   energy history of the minimisation"
 	@echo "  rbc_profile.csv  cross-section profile; rbc_profile.png its plot"
 	@echo "Open in ParaView:  paraview $(RESULTS)/s0/rbc.vtp"
+	@echo ""
+	@echo "S2 (quick preset) until the 1st RBC reached the narrowest point. Outputs in $(RESULTS)/s2-quick/:"
+	@echo "  cells.pvd        membranes over time (cell_id, velocity_m_per_s, force_N, energy_density_J_per_m2)"
+	@echo "  particles.pvd    fluid particles (velocity, pressure, density, species)"
+	@echo "  wall.vtp         capillary wall surface"
+	@echo "  cells.csv, cells.h5, cell_events.csv   per-cell DI, velocity, energies, crossing times"
+	@echo "Open in ParaView:  paraview $(RESULTS)/s2-quick/cells.pvd $(RESULTS)/s2-quick/wall.vtp"
 
 bench: build
 	$(BUILD)/bench/bench_membrane

@@ -8,9 +8,14 @@ pkgs=(cmake g++ make pkg-config
       libgmsh-dev libhdf5-dev libvtk9-dev
       libgtest-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
       python3-numpy python3-matplotlib python3-h5py)
+with_paraview=0
 if [[ "${1:-}" == "--with-paraview" ]]; then
+  with_paraview=1
   pkgs+=(paraview xvfb xauth libgl1-mesa-dri)
 fi
+
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 
 missing=()
 for p in "${pkgs[@]}"; do
@@ -19,12 +24,23 @@ done
 
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "install-deps: all ${#pkgs[@]} packages present"
-  exit 0
-fi
-
+else
 echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# paraview.simple for pvbatch: python3-paraview conflicts with libvtk9-dev, so it is unpacked
+# (not installed) into build/paraview-python (../shared/spec/DEPENDENCIES.md).
+if [[ $with_paraview -eq 1 ]]; then
+  here=$(cd "$(dirname "$0")/.." && pwd)
+  dest="$here/build/paraview-python"
+  if [[ ! -d "$dest/usr/lib/python3/dist-packages/paraview" ]]; then
+    mkdir -p "$dest" && tmp=$(mktemp -d)
+    (cd "$tmp" && apt-get download python3-paraview >/dev/null 2>&1 || { $SUDO apt-get update -q && apt-get download python3-paraview; })
+    dpkg -x "$tmp"/python3-paraview_*.deb "$dest"
+    rm -rf "$tmp"
+    echo "install-deps: paraview.simple unpacked into $dest"
+  fi
+fi

@@ -28,3 +28,6 @@ set_tests_properties(flowsolver_bad_input PROPERTIES LABELS cli)
 add_executable(cells_tests test_cells.cpp)
 target_link_libraries(cells_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 gtest_discover_tests(cells_tests PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)
+add_test(NAME paraview_opens_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/pvbatch_test.sh
+         $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(paraview_opens_run PROPERTIES LABELS paraview)

@@ -1,0 +1,70 @@
+"""Render a snapshot of a flowsolver run to PNG with ParaView (pvbatch).
+
+Usage (headless):
+  xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch scripts/render_snapshot.py RUN_DIR OUT.png [TIME_INDEX]
+  (PYTHONPATH must hold paraview.simple: build/paraview-python/usr/lib/python3/dist-packages,
+   see scripts/install-deps.sh --with-paraview)
+
+Shows the membranes (cells.pvd) coloured by speed, the wall surface (wall.vtp) translucent,
+and the fluid particles (particles.pvd) as small points coloured by speed when there are no cells.
+TIME_INDEX: which output (default: the last).
+"""
+import os
+import sys
+
+from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetAnimationScene, GetColorTransferFunction,
+                             OpenDataFile, Render, SaveScreenshot, Show)
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    run, out = sys.argv[1], sys.argv[2]
+    index = int(sys.argv[3]) if len(sys.argv) > 3 else -1
+    view = GetActiveViewOrCreate("RenderView")
+    view.ViewSize = [1600, 600]
+    view.Background = [1, 1, 1]
+    try:
+        view.OrientationAxesVisibility = 1
+    except AttributeError:
+        pass
+    times = []
+    cells = os.path.join(run, "cells.pvd")
+    parts = os.path.join(run, "particles.pvd")
+    wall = os.path.join(run, "wall.vtp")
+    if os.path.exists(wall):
+        w = OpenDataFile(wall)
+        d = Show(w, view)
+        d.Opacity = 0.15
+        d.DiffuseColor = [0.6, 0.6, 0.6]
+    main_src = None
+    if os.path.exists(cells):
+        main_src = OpenDataFile(cells)
+    elif os.path.exists(parts):
+        main_src = OpenDataFile(parts)
+    if main_src is None:
+        sys.exit("render_snapshot: no cells.pvd or particles.pvd in " + run)
+    times = list(main_src.TimestepValues) if hasattr(main_src, "TimestepValues") else []
+    d = Show(main_src, view)
+    ColorBy(d, ("POINTS", "velocity_m_per_s", "Magnitude"))
+    d.SetScalarBarVisibility(view, True)
+    lut = GetColorTransferFunction("velocity_m_per_s")
+    lut.ApplyPreset("Viridis (matplotlib)", True)
+    if times:
+        t = times[index]
+        scene = GetAnimationScene()
+        scene.UpdateAnimationUsingDataTimeSteps()
+        scene.AnimationTime = t
+        view.ViewTime = t
+    view.ResetCamera()
+    cam = view.GetActiveCamera()
+    cam.SetFocalPoint(*cam.GetFocalPoint())
+    cam.Elevation(20)
+    cam.Azimuth(-25)
+    view.ResetCamera()
+    Render(view)
+    SaveScreenshot(out, view, ImageResolution=[1600, 600])
+    print("render_snapshot: wrote", out, "time", times[index] if times else 0, "ms")
+
+
+main()
