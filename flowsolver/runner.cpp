@@ -605,8 +605,14 @@ RunStatus Runner::run() {
       const double rate = fluid * double(solver_->steps - last_steps) / wall;
       const double sim_rate = (solver_->time - last_time) / wall;  // us per wall s
       const double eta = sim_rate > 0 ? (t_end - solver_->time) / sim_rate : 0;
-      std::fprintf(stdout, "step %8ld  t %.5f ms  dt %.3e us  %.2f M particle-steps/s  %.1f s/us  ETA %.0f s\n",
-                   solver_->steps, solver_->time / ms, solver_->next_dt(), rate / 1e6, 1.0 / sim_rate, eta);
+      std::string cell;
+      if (!tracks_.empty()) {
+        char b[64];
+        std::snprintf(b, sizeof b, "  cell 1 at x %.2f um", tracks_.front().x);
+        cell = b;
+      }
+      std::fprintf(stdout, "step %8ld  t %.5f ms  dt %.3e us  %.2f M particle-steps/s  %.1f s/us  ETA %.0f s (to end_time)%s\n",
+                   solver_->steps, solver_->time / ms, solver_->next_dt(), rate / 1e6, 1.0 / sim_rate, eta, cell.c_str());
       std::fflush(stdout);
       last = now;
       last_steps = solver_->steps;

@@ -13,7 +13,7 @@ import os
 import sys
 
 from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetAnimationScene, GetColorTransferFunction,
-                             OpenDataFile, Render, SaveScreenshot, Show)
+                             GetScalarBar, OpenDataFile, Render, SaveScreenshot, Show)
 
 
 def main():
@@ -23,6 +23,10 @@ def main():
     index = int(sys.argv[3]) if len(sys.argv) > 3 else -1
     view = GetActiveViewOrCreate("RenderView")
     view.ViewSize = [1600, 600]
+    try:
+        view.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
     view.Background = [1, 1, 1]
     try:
         view.OrientationAxesVisibility = 1
@@ -50,18 +54,24 @@ def main():
     d.SetScalarBarVisibility(view, True)
     lut = GetColorTransferFunction("velocity_m_per_s")
     lut.ApplyPreset("Viridis (matplotlib)", True)
+    bar = GetScalarBar(lut, view)
+    bar.Title = "speed (m/s)"
+    bar.ComponentTitle = ""
+    bar.TitleColor = [0, 0, 0]
+    bar.LabelColor = [0, 0, 0]
     if times:
         t = times[index]
         scene = GetAnimationScene()
         scene.UpdateAnimationUsingDataTimeSteps()
         scene.AnimationTime = t
         view.ViewTime = t
+    d.RescaleTransferFunctionToDataRange(False, True)  # colour range of the shown time
     view.ResetCamera()
     cam = view.GetActiveCamera()
-    cam.SetFocalPoint(*cam.GetFocalPoint())
     cam.Elevation(20)
     cam.Azimuth(-25)
     view.ResetCamera()
+    cam.Zoom(2.2)
     Render(view)
     SaveScreenshot(out, view, ImageResolution=[1600, 600])
     print("render_snapshot: wrote", out, "time", times[index] if times else 0, "ms")
