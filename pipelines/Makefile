@@ -76,7 +76,9 @@ $(FLOWSOLVER): | build ;
 # ---- S2: five RBCs through the stenosed capillary ----
 $(RESULTS)/s2-quick/cells.h5: $(CURDIR)/configs/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build
 	$(FLOWSOLVER) $< --set cells.membrane_file=$(RESULTS)/s0-quick/rbc.h5 --set run.output_dir=$(@D)
-s2-quick: build $(RESULTS)/s2-quick/cells.h5
+$(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/cells.h5 $(ROOT)/scripts/plot_cells.py
+	$(PYTHON) $(ROOT)/scripts/plot_cells.py $(<D) $@
+s2-quick: build $(RESULTS)/s2-quick/cells.png
 
 s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
 s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5
@@ -95,6 +97,7 @@ demo: s0 s2-quick
 	@echo "  particles.pvd    fluid particles (velocity, pressure, density, species)"
 	@echo "  wall.vtp         capillary wall surface"
 	@echo "  cells.csv, cells.h5, cell_events.csv   per-cell DI, velocity, energies, crossing times"
+	@echo "  cells.png        DI and mean velocity of each RBC against time"
 	@echo "Open in ParaView:  paraview $(RESULTS)/s2-quick/cells.pvd $(RESULTS)/s2-quick/wall.vtp"
 
 bench: build
