@@ -25,6 +25,22 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
 
+std::string pvd_to_string(const std::vector<vtk::PvdEntry>& entries) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const auto& e : entries) s << e.time << ' ' << e.file << '\n';
+  return s.str();
+}
+
+std::vector<vtk::PvdEntry> pvd_from_string(const std::string& text) {
+  std::vector<vtk::PvdEntry> v;
+  std::istringstream s(text);
+  double t;
+  std::string file;
+  while (s >> t >> file) v.push_back({t, file});
+  return v;
+}
+
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
 constexpr std::int64_t kCheckpointVersion = 1;
 
@@ -129,14 +145,7 @@ void Runner::write_series() {
     f.attr("version", version_string());
     f.attr("scene", scene_.cfg.to_toml());
     auto g = f.create_group("timeseries");
-    g.write("time", series_.time, 0, "ms");
-    g.write("step", series_.step, 0, "1");
-    g.write("dt", series_.dt, 0, "us");
-    g.write("kinetic_energy", series_.kinetic_energy, 0, "J");
-    g.write("flow_rate_section", series_.flow_rate_section, 0, "um^3/ms");
-    g.write("flow_rate_mean", series_.flow_rate_mean, 0, "um^3/ms");
-    g.write("max_density_error", series_.max_density_error, 0, "1");
-    g.write("max_speed", series_.max_speed, 0, "m/s");
+    series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { g.write(name, v, 0, unit); });
     g.attr("section_x_um", scene_.section_x);
   }
   af.commit();
@@ -380,10 +389,7 @@ void Runner::write_checkpoint(const std::string& path) {
     f.attr("next_output_us", next_output_);
     f.attr("next_sample_us", next_sample_);
     f.attr("next_checkpoint_us", next_checkpoint_);
-    std::ostringstream pvd;
-    pvd.precision(17);
-    for (const auto& e : pvd_) pvd << e.time << ' ' << e.file << '\n';
-    f.attr("pvd", pvd.str());
+    f.attr("pvd", pvd_to_string(pvd_));
     auto b = f.create_group("box");
     b.write("lo", std::vector<double>(scene_.box.lo.begin(), scene_.box.lo.end()), 0, "um");
     b.write("hi", std::vector<double>(scene_.box.hi.begin(), scene_.box.hi.end()), 0, "um");
@@ -415,20 +421,10 @@ void Runner::write_checkpoint(const std::string& path) {
         for (const auto& n : cell_rows_.front().energy.names) names += (names.empty() ? "" : ",") + n;
       c.write("rows", rows, cell_rows_.empty() ? 0 : 14 + cell_rows_.front().energy.values.size(), "internal");
       c.attr("energy_names", names);
-      std::ostringstream cp;
-      cp.precision(17);
-      for (const auto& e : cells_pvd_) cp << e.time << ' ' << e.file << '\n';
-      c.attr("pvd", cp.str());
+      c.attr("pvd", pvd_to_string(cells_pvd_));
     }
     auto s = f.create_group("series");
-    s.write("time", series_.time, 0, "ms");
-    s.write("step", series_.step, 0, "1");
-    s.write("dt", series_.dt, 0, "us");
-    s.write("kinetic_energy", series_.kinetic_energy, 0, "J");
-    s.write("flow_rate_section", series_.flow_rate_section, 0, "um^3/ms");
-    s.write("flow_rate_mean", series_.flow_rate_mean, 0, "um^3/ms");
-    s.write("max_density_error", series_.max_density_error, 0, "1");
-    s.write("max_speed", series_.max_speed, 0, "m/s");
+    series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { s.write(name, v, 0, unit); });
   }
   af.commit();
 }
@@ -475,19 +471,9 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   r.next_output_ = f.attr_double("next_output_us");
   r.next_sample_ = f.attr_double("next_sample_us");
   r.next_checkpoint_ = f.attr_double("next_checkpoint_us");
-  std::istringstream pvd(f.attr_string("pvd"));
-  double t;
-  std::string file;
-  while (pvd >> t >> file) r.pvd_.push_back({t, file});
+  r.pvd_ = pvd_from_string(f.attr_string("pvd"));
   auto s = f.group("series");
-  r.series_.time = s.read_double("time");
-  r.series_.step = s.read_double("step");
-  r.series_.dt = s.read_double("dt");
-  r.series_.kinetic_energy = s.read_double("kinetic_energy");
-  r.series_.flow_rate_section = s.read_double("flow_rate_section");
-  r.series_.flow_rate_mean = s.read_double("flow_rate_mean");
-  r.series_.max_density_error = s.read_double("max_density_error");
-  r.series_.max_speed = s.read_double("max_speed");
+  r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
   if (r.scene_.cells) {
     std::vector<size_t> dims;
     const auto ids = f.group("cells").read_int("node_ids", &dims);
@@ -517,10 +503,7 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
       row.energy.total = rows[k + 12];
       r.cell_rows_.push_back(row);
     }
-    std::istringstream cp(cg.attr_string("pvd"));
-    double t;
-    std::string file;
-    while (cp >> t >> file) r.cells_pvd_.push_back({t, file});
+    r.cells_pvd_ = pvd_from_string(cg.attr_string("pvd"));
   }
   r.setup_solver(true);
   r.solver_->time = f.attr_double("time_us");

@@ -13,6 +13,18 @@ namespace rbc::flow {
 struct Series {  // one row per sample
   std::vector<double> time, dt, kinetic_energy, flow_rate_section, flow_rate_mean, max_density_error, max_speed;
   std::vector<double> step;
+  // The one list of columns (name, data, units): output file, checkpoint and resume use it.
+  template <class F>
+  void for_each_column(F&& f) {
+    f("time", time, "ms");
+    f("step", step, "1");
+    f("dt", dt, "us");
+    f("kinetic_energy", kinetic_energy, "J");
+    f("flow_rate_section", flow_rate_section, "um^3/ms");
+    f("flow_rate_mean", flow_rate_mean, "um^3/ms");
+    f("max_density_error", max_density_error, "1");
+    f("max_speed", max_speed, "m/s");
+  }
 };
 
 struct CellRow {  // per-cell diagnostics at one sample

@@ -24,6 +24,16 @@ inline void triangle_area_grad(const Vec3& a, const Vec3& b, const Vec3& c, Vec3
   gc = 0.5 * (a - b).cross(n);
 }
 
+// f -= c * dA/dx for the three nodes of triangle t (adds the force of an energy whose
+// derivative with respect to the triangle's area is c).
+inline void add_area_force(const Triangle& t, ConstPointsRef x, double c, PointsRef f) {
+  Vec3 ga, gb, gc;
+  triangle_area_grad(x.col(t[0]), x.col(t[1]), x.col(t[2]), ga, gb, gc);
+  f.col(t[0]) -= c * ga;
+  f.col(t[1]) -= c * gb;
+  f.col(t[2]) -= c * gc;
+}
+
 // Signed volume contribution of an outward triangle: (1/6) a . (b x c).
 inline double triangle_volume(const Vec3& a, const Vec3& b, const Vec3& c) {
   return a.dot(b.cross(c)) / 6.0;

@@ -15,13 +15,7 @@ class GlobalArea final : public MembraneTerm {
   double add_forces(ConstPointsRef x, PointsRef f) const override {
     const double A = surface_area(*t_, x);
     const double c = p_.K_A * (A - p_.A0) / p_.A0;  // dE/dA
-    for (const auto& tr : t_->triangles) {
-      geom::Vec3 ga, gb, gc;
-      geom::triangle_area_grad(x.col(tr[0]), x.col(tr[1]), x.col(tr[2]), ga, gb, gc);
-      f.col(tr[0]) -= c * ga;
-      f.col(tr[1]) -= c * gb;
-      f.col(tr[2]) -= c * gc;
-    }
+    for (const auto& tr : t_->triangles) geom::add_area_force(tr, x, c, f);
     return energy_of(A);
   }
 

@@ -28,12 +28,7 @@ class LocalArea final : public MembraneTerm {
       const double A0 = p_.rest_area[t];
       const double dA = geom::triangle_area(x.col(tr[0]), x.col(tr[1]), x.col(tr[2])) - A0;
       E += 0.5 * p_.K_a * dA * dA / A0;
-      const double c = p_.K_a * dA / A0;
-      geom::Vec3 ga, gb, gc;
-      geom::triangle_area_grad(x.col(tr[0]), x.col(tr[1]), x.col(tr[2]), ga, gb, gc);
-      f.col(tr[0]) -= c * ga;
-      f.col(tr[1]) -= c * gb;
-      f.col(tr[2]) -= c * gc;
+      geom::add_area_force(tr, x, p_.K_a * dA / A0, f);
     }
     return E;
   }

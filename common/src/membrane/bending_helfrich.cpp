@@ -51,11 +51,7 @@ class HelfrichBending final : public MembraneTerm {
     for (const auto& tr : t_->triangles) {
       const double c = -2.0 * p_.kappa * (H[tr[0]] * H[tr[0]] + H[tr[1]] * H[tr[1]] +
                                           H[tr[2]] * H[tr[2]]) / 3.0;  // multiplies dA_t
-      Vec3 ga, gb, gc;
-      geom::triangle_area_grad(x.col(tr[0]), x.col(tr[1]), x.col(tr[2]), ga, gb, gc);
-      f.col(tr[0]) -= c * ga;
-      f.col(tr[1]) -= c * gb;
-      f.col(tr[2]) -= c * gc;
+      geom::add_area_force(tr, x, c, f);
     }
     return E;
   }
