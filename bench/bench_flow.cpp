@@ -26,16 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string make_membrane(int nodes, const fs::path& dir) {
-  const auto s = make_sphere_mesh(nodes, 3.1);
-  auto topo = std::make_shared<const Topology>(s.topo);
-  const auto ref = MembraneReference::from_sphere(*topo, s.x, 0.6);
-  const Membrane m(topo, ref, MembraneModuli::defaults());
-  shapegen::MinimizerOptions opt;
-  opt.progress_every = 0;
-  auto r = shapegen::minimize_rest_shape(m, shapegen::initial_shape(s.x, "oblate", 0.6), opt, nullptr);
-  r.x.colwise() -= centroid(r.x);
-  MembraneFileData d{s.topo, r.x, s.x, ref, m.moduli(), 3.1, 0.6, m.energies(r.x), "bench_flow", "bench", ""};
-  d.ref.rest_angle = hinge_angles(s.topo, r.x);
+  const MembraneFileData d = shapegen::default_rest_shape(nodes);
   const std::string p = (dir / ("rbc" + std::to_string(nodes) + ".h5")).string();
   write_membrane_file(p, d);
   return p;

@@ -109,19 +109,8 @@ int run(const config::Config& cfg) {
   std::printf("shape: V/V0 %.4f, A/A0 %.5f, max|F| %.3e N -> %s\n", last.volume_ratio, last.area_ratio,
               last.max_force / N, shape.is_biconcave() ? "biconcave discocyte" : "NOT biconcave");
 
-  MembraneFileData d;
-  d.topo = *topo;
-  d.rest = res.x;
-  d.sphere = sphere.x;
-  d.ref = ref;
-  d.ref.rest_angle = hinge_angles(*topo, res.x);
-  d.moduli = mod;
-  d.radius = radius;
-  d.reduced_volume = vred;
-  d.energies = last.energy;
-  d.program = "shapegen";
-  d.version = version_string();
-  d.config_toml = cfg.to_toml();
+  const MembraneFileData d = shapegen::membrane_file_data(membrane, sphere.x, res.x, radius, vred, version_string(),
+                                                           cfg.to_toml());
   write_membrane_file(base.string() + ".h5", d);
 
   // VTK surface with per-node force and energy density, per-triangle area strain.

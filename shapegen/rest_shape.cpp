@@ -105,4 +105,32 @@ RestShapeResult minimize_rest_shape(const Membrane& m, const Points& start,
   return res;
 }
 
+MembraneFileData membrane_file_data(const Membrane& m, const Points& sphere, const Points& rest, double radius,
+                                    double reduced_volume, const std::string& version, const std::string& config_toml) {
+  MembraneFileData d;
+  d.topo = m.topology();
+  d.rest = rest.colwise() - Eigen::Vector3d(rest.rowwise().mean());
+  d.sphere = sphere;
+  d.ref = m.reference();
+  d.ref.rest_angle = hinge_angles(d.topo, d.rest);
+  d.moduli = m.moduli();
+  d.radius = radius;
+  d.reduced_volume = reduced_volume;
+  d.energies = m.energies(d.rest);
+  d.program = "shapegen";
+  d.version = version;
+  d.config_toml = config_toml;
+  return d;
+}
+
+MembraneFileData default_rest_shape(int nodes) {
+  const SurfaceMesh s = make_sphere_mesh(nodes, 3.1);
+  auto topo = std::make_shared<const Topology>(s.topo);
+  const Membrane m(topo, MembraneReference::from_sphere(*topo, s.x, 0.6), MembraneModuli::defaults());
+  MinimizerOptions opt;
+  opt.progress_every = 0;
+  const auto r = minimize_rest_shape(m, initial_shape(s.x, opt.start, 0.6), opt, nullptr);
+  return membrane_file_data(m, s.x, r.x, 3.1, 0.6, "default_rest_shape", "");
+}
+
 }  // namespace rbc::shapegen

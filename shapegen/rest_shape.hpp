@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "rbc/membrane.hpp"
+#include "rbc/membrane_file.hpp"
 
 namespace rbc::shapegen {
 
@@ -37,5 +38,13 @@ Points initial_shape(const Points& sphere, const std::string& start, double redu
 
 RestShapeResult minimize_rest_shape(const Membrane& m, const Points& start,
                                     const MinimizerOptions& opt, std::ostream* progress);
+
+// The membrane-file contents of a minimised rest shape: the shape centred at the origin, its
+// signed dihedral angles as rest angles, the energies at the rest shape.
+MembraneFileData membrane_file_data(const Membrane& m, const Points& sphere, const Points& rest, double radius,
+                                    double reduced_volume, const std::string& version, const std::string& config_toml);
+
+// The whole shapegen job with the default moduli and `nodes` nodes (tests and benchmarks).
+MembraneFileData default_rest_shape(int nodes);
 
 }  // namespace rbc::shapegen

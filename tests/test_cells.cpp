@@ -29,27 +29,7 @@ std::string tmpdir(const std::string& name) {
 // A 600-node rest shape (quick preset), made as shapegen makes it.
 const std::string& membrane_file() {
   static const std::string path = [] {
-    const auto s = make_sphere_mesh(600, 3.1);
-    auto topo = std::make_shared<const Topology>(s.topo);
-    const auto ref = MembraneReference::from_sphere(*topo, s.x, 0.6);
-    const Membrane m(topo, ref, MembraneModuli::defaults());
-    shapegen::MinimizerOptions opt;
-    opt.progress_every = 0;
-    auto r = shapegen::minimize_rest_shape(m, shapegen::initial_shape(s.x, "oblate", 0.6), opt, nullptr);
-    r.x.colwise() -= centroid(r.x);
-    MembraneFileData d;
-    d.topo = s.topo;
-    d.rest = r.x;
-    d.sphere = s.x;
-    d.ref = ref;
-    d.ref.rest_angle = hinge_angles(s.topo, r.x);
-    d.moduli = m.moduli();
-    d.radius = 3.1;
-    d.reduced_volume = 0.6;
-    d.energies = m.energies(r.x);
-    d.program = "test";
-    d.version = "test";
-    d.config_toml = "";
+    const MembraneFileData d = shapegen::default_rest_shape(600);
     const std::string p = tmpdir("membrane") + "/rbc600.h5";
     write_membrane_file(p, d);
     return p;
