@@ -10,16 +10,22 @@ namespace rbc::flow {
 
 using sph::Species;
 
-Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements, double kb_scale)
+Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
     : file_(std::move(file)), place_(std::move(placements)) {
-  if (!(kb_scale > 0) || !std::isfinite(kb_scale)) {
-    std::ostringstream s;
-    s << "key 'cells.kb_scale': expected a positive factor on the membrane file's K_B, got " << kb_scale;
-    throw std::invalid_argument(s.str());
+  auto topo = std::make_shared<const Topology>(file_.topo);
+  for (size_t c = 0; c < place_.size(); ++c) {
+    const double k = place_[c].kb_scale;
+    if (!(k > 0) || !std::isfinite(k)) {
+      std::ostringstream s;
+      s << "cell " << c + 1 << ": bending scale (cells.kb_scale / cells.kb_scales) must be a positive factor on "
+        << "the membrane file's K_B, got " << k;
+      throw std::invalid_argument(s.str());
+    }
+    if (!(place_[c].axis.norm() > 0)) throw std::invalid_argument("cell " + std::to_string(c + 1) + ": axis must not be zero");
+    MembraneModuli m = file_.moduli;
+    m.K_B *= k;  // kappa = c K_B scales alike
+    membranes_.push_back(std::make_unique<Membrane>(topo, file_.ref, m));
   }
-  MembraneModuli m = file_.moduli;
-  m.K_B *= kb_scale;  // kappa = c K_B scales alike
-  membrane_ = std::make_unique<Membrane>(std::make_shared<const Topology>(file_.topo), file_.ref, m);
   nodes_.resize(place_.size());
 }
 
@@ -153,7 +159,7 @@ void Cells::apply_forces(sph::ParticleSet& p, const sph::Box& box) {
   for (size_t c = 0; c < nodes_.size(); ++c) {
     work_x_ = positions(p, box, c);
     work_f_.resize(3, work_x_.cols());
-    membrane_->forces(work_x_, work_f_);
+    membranes_[c]->forces(work_x_, work_f_);
     const auto& ids = nodes_[c];
     for (size_t n = 0; n < ids.size(); ++n) {
       const auto i = static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[n])]);

@@ -17,7 +17,8 @@ namespace rbc::flow {
 
 struct CellPlacement {
   Eigen::Vector3d center;
-  Eigen::Vector3d axis;  // direction the rest shape's symmetry axis is turned to
+  Eigen::Vector3d axis;   // direction the rest shape's symmetry axis is turned to
+  double kb_scale = 1.0;  // factor on the membrane file's K_B (and kappa) for this cell
 };
 
 struct CellSeedParams {
@@ -29,11 +30,11 @@ struct CellSeedParams {
 class Cells {
  public:
   // Throws std::invalid_argument for bad scaling factors.
-  Cells(MembraneFileData file, std::vector<CellPlacement> placements, double kb_scale);
+  Cells(MembraneFileData file, std::vector<CellPlacement> placements);
 
   size_t count() const { return nodes_.size(); }
   int nodes_per_cell() const { return static_cast<int>(file_.topo.num_nodes); }
-  const Membrane& membrane() const { return *membrane_; }
+  const Membrane& membrane(size_t c = 0) const { return *membranes_[c]; }
   const MembraneFileData& file() const { return file_; }
 
   // Node positions of every cell (rest shape, rotated and moved), before seeding.
@@ -56,7 +57,7 @@ class Cells {
  private:
   MembraneFileData file_;
   std::vector<CellPlacement> place_;
-  std::unique_ptr<Membrane> membrane_;
+  std::vector<std::unique_ptr<Membrane>> membranes_;  // one per cell (its own K_B scale)
   std::vector<std::vector<std::int64_t>> nodes_;  // per cell: particle ids in mesh order
   std::vector<std::int64_t> index_of_id_;
   Points work_x_, work_f_;

@@ -257,7 +257,7 @@ void Runner::sample_cells(bool count_wrong_side) {
     }
     CellRow row{solver_->time / ms, static_cast<int>(c) + 1, centroid(x), v, DI,
                 surface_area(topo, x) / cells.file().ref.A0, enclosed_volume(topo, x) / enclosed_volume(topo, cells.file().rest),
-                normalized_bending_energy(topo, x, cells.file().ref.rest_angle), cells.membrane().energies(x),
+                normalized_bending_energy(topo, x, cells.file().ref.rest_angle), cells.membrane(c).energies(x),
                 count_wrong_side ? wrong_side_count(c, x) : -1};
     cell_rows_.push_back(row);
   }
@@ -351,8 +351,8 @@ void Runner::write_cells() {
     const Points xc = cells.positions(particles_, scene_.box, static_cast<size_t>(c));
     Points vc(3, N), fc(3, N);
     cells.velocities(particles_, static_cast<size_t>(c), vc);
-    cells.membrane().forces(xc, fc);
-    const auto ed = cells.membrane().node_energy_density(xc);
+    cells.membrane(static_cast<size_t>(c)).forces(xc, fc);
+    const auto ed = cells.membrane(static_cast<size_t>(c)).node_energy_density(xc);
     for (long n = 0; n < N; ++n) {
       x.col(c * N + n) = xc.col(n);
       cid[c * N + n] = static_cast<double>(c + 1);

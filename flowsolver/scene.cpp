@@ -1,6 +1,7 @@
 #include "scene.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "rbc/units.hpp"
@@ -56,7 +57,14 @@ const config::Schema& schema() {
     s.add({"drive.outlet_pressure", Type::real, 0.0, "Pa", "Outlet pressure.", {}, {}});
     s.add({"cells.layout", Type::string, std::string("none"), "",
            "Red blood cells: none; one cell (single, at cells.center_x); a train of cells.count cells, the "
-           "last one's centre at cells.l1 from the inlet, centres cells.spacing apart.", {}, {"none", "single", "train"}});
+           "last one's centre at cells.l1 from the inlet, centres cells.spacing apart; or a list (cells.centers).", {},
+           {"none", "single", "train", "list"}});
+    s.add({"cells.centers", Type::string, std::string(""), "um",
+           "List layout: centres as \"x y z; x y z; ...\" (1st = nearest the constriction).", {}, {}});
+    s.add({"cells.axes", Type::string, std::string(""), "",
+           "List layout: symmetry-axis directions \"ax ay az; ...\", one per centre (empty: cells.axis for all).", {}, {}});
+    s.add({"cells.kb_scales", Type::string, std::string(""), "",
+           "Per-cell factors on K_B \"f1 f2 ...\" (empty: cells.kb_scale for every cell).", {}, {}});
     s.add({"cells.membrane_file", Type::string, std::string(""), "", "Membrane file from shapegen (HDF5).", {}, {}});
     s.add({"cells.count", Type::integer, std::int64_t{1}, "", "Number of cells of a train.", at_least(1), {}});
     real("cells.l1", 3.4, "um", "Train: distance from the last (upstream) cell's centre to the inlet x = 0.", non_negative());
@@ -87,6 +95,41 @@ const config::Schema& schema() {
 
 // A particle counts as escaped once it is more than dp / 2 beyond the wall surface, i.e. among
 // the wall particles (lattice particles start up to dp / 2 from the surface on either side).
+namespace {
+
+// "a b c; d e f" -> triples; throws naming the key.
+std::vector<Eigen::Vector3d> parse_triples(const std::string& text, const std::string& key) {
+  std::vector<Eigen::Vector3d> out;
+  std::stringstream all(text);
+  std::string item;
+  while (std::getline(all, item, ';')) {
+    if (item.find_first_not_of(" \t") == std::string::npos) continue;
+    std::istringstream one(item);
+    Eigen::Vector3d v;
+    std::string rest;
+    if (!(one >> v(0) >> v(1) >> v(2)) || (one >> rest))
+      throw config::ConfigError("key '" + key + "': expected \"x y z; x y z; ...\", got \"" + text + "\"");
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<double> parse_numbers(const std::string& text, const std::string& key) {
+  std::vector<double> out;
+  std::istringstream s(text);
+  std::string tok;
+  while (s >> tok) {
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0')
+      throw config::ConfigError("key '" + key + "': expected numbers separated by spaces, got \"" + text + "\"");
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
 bool Scene::escaped(double x, double y, double z) const {
   if (channel) return std::abs(y) > 0.5 * channel->height + 0.5 * sph.dp;
   return !query->inside(x, y, z) && query->distance(x, y, z) > 0.5 * sph.dp;
@@ -200,15 +243,31 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     std::vector<CellPlacement> pl;
     const double cy = sc.channel ? 0.0 : 0.5 * (seeded.box.lo[1] + seeded.box.hi[1]);
     const double cz = sc.channel ? 0.5 * seeded.box.length(2) : 0.5 * (seeded.box.lo[2] + seeded.box.hi[2]);
+    const double kb = cfg.real("cells.kb_scale");
     if (layout == "single") {
       const double x = cfg.real("cells.center_x") >= 0 ? cfg.real("cells.center_x") : 0.5 * sc.flow_length;
-      pl.push_back({{x, cy, cz}, axis});
-    } else {
+      pl.push_back({{x, cy, cz}, axis, kb});
+    } else if (layout == "train") {
       // numbered from the one nearest the constriction (1st) back to the inlet
       const int n = static_cast<int>(cfg.integer("cells.count"));
-      for (int k = n - 1; k >= 0; --k) pl.push_back({{cfg.real("cells.l1") + k * cfg.real("cells.spacing"), cy, cz}, axis});
+      for (int k = n - 1; k >= 0; --k) pl.push_back({{cfg.real("cells.l1") + k * cfg.real("cells.spacing"), cy, cz}, axis, kb});
+    } else {
+      const auto centers = parse_triples(cfg.string("cells.centers"), "cells.centers");
+      if (centers.empty()) throw config::ConfigError("key 'cells.centers': required when cells.layout = \"list\"");
+      const auto axes = parse_triples(cfg.string("cells.axes"), "cells.axes");
+      if (!axes.empty() && axes.size() != centers.size())
+        throw config::ConfigError("key 'cells.axes': " + std::to_string(axes.size()) + " axes for " +
+                                  std::to_string(centers.size()) + " centres");
+      for (size_t k = 0; k < centers.size(); ++k) pl.push_back({centers[k], axes.empty() ? axis : axes[k], kb});
     }
-    sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl), cfg.real("cells.kb_scale"));
+    const auto scales = parse_numbers(cfg.string("cells.kb_scales"), "cells.kb_scales");
+    if (!scales.empty()) {
+      if (scales.size() != pl.size())
+        throw config::ConfigError("key 'cells.kb_scales': " + std::to_string(scales.size()) + " factors for " +
+                                  std::to_string(pl.size()) + " cells");
+      for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
+    }
+    sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
     if (seed) {
       const size_t before = particles.size();
       sc.cells->seed(particles, sc.query.get(), sc.channel ? 0.5 * sc.channel->height : 0.0,

@@ -50,7 +50,7 @@ std::vector<std::string> tube(const std::string& dir) {
 TEST(Cells, MembraneEnergyEqualsShapegenAndForcesBalance) {
   auto file = read_membrane_file(membrane_file());
   const double E_file = file.energies.total;
-  flow::Cells cells(file, {{{8, 0, 0}, {1, 0, 0}}}, 1.0);
+  flow::Cells cells(file, {{{8, 0, 0}, {1, 0, 0}, 1.0}});
   const auto x = cells.placed_shapes().front();
   const auto e = cells.membrane().energies(x);
   EXPECT_NEAR(e.total, E_file, 1e-9 * E_file);  // rotated and moved: equal to rounding
@@ -139,6 +139,18 @@ TEST(Cells, BadPlacementAndInputsAreRefused) {
   v = tube(tmpdir("bad3"));
   v.push_back("cells.kb_scale=0");
   expect_msg(v, "cells.kb_scale");
+  v = tube(tmpdir("bad3b"));
+  v.push_back("cells.layout=list");
+  v.push_back("cells.centers=4 0 0; 12 0 0");
+  v.push_back("cells.kb_scales=1 -10");
+  expect_msg(v, "cell 2: bending scale");
+  v = tube(tmpdir("bad3c"));
+  v.push_back("cells.layout=list");
+  v.push_back("cells.centers=4 0; 12 0 0");
+  expect_msg(v, "key 'cells.centers': expected");
+  v = tube(tmpdir("bad3d"));
+  v.push_back("cells.kb_scales=1 2");
+  expect_msg(v, "key 'cells.kb_scales': 2 factors for 1 cells");
   v = tube(tmpdir("bad4"));
   const std::string junk = tmpdir("junk") + "/junk.h5";
   std::ofstream(junk) << "junk";
@@ -174,6 +186,26 @@ TEST(Cells, DrivenCellMovesAndDeforms) {
 }
 
 // Checkpoints carry the cells: N steps + resume + N steps == 2N steps, bit for bit, one thread.
+// Cells placed by a list of centres and axes, each with its own bending scale (S4).
+TEST(Cells, ListPlacementWithPerCellBendingScale) {
+  std::ostringstream log;
+  auto v = tube(tmpdir("list"));
+  v.push_back("cells.layout=list");
+  v.push_back("cells.centers=4 0 0; 12 0 0");
+  v.push_back("cells.axes=1 0 0; 0.9 0.1 0");
+  v.push_back("cells.kb_scales=1 10");
+  flow::Runner r(scene(v), log);
+  const auto& cells = *r.scene().cells;
+  ASSERT_EQ(cells.count(), 2u);
+  const auto x0 = cells.positions(r.particles(), r.scene().box, 0);
+  const auto x1 = cells.positions(r.particles(), r.scene().box, 1);
+  EXPECT_NEAR(centroid(x0)(0), 4.0, 0.05);
+  EXPECT_NEAR(centroid(x1)(0), 12.0, 0.05);
+  // the second cell's bending constant is ten times the first's: same shape, 10x bending energy
+  const auto e0 = cells.membrane(0).energies(x0), e1 = cells.membrane(1).energies(x1);
+  EXPECT_NEAR(e1.get("bending") / e0.get("bending"), 10.0, 1e-6);
+}
+
 TEST(Cells, CheckpointRoundTripWithCells) {
   omp_set_num_threads(1);
   std::ostringstream log;
