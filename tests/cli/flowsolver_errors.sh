@@ -5,21 +5,10 @@ set -u
 fs=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fails=0
-
-expect_error() {  # name, expected message fragment, args...
-  local name=$1 want=$2
-  shift 2
-  local out rc
-  out=$("$fs" "$@" --set run.output_dir="$work/out-$name" 2>&1 >/dev/null)
-  rc=$?
-  if [[ $rc -ne 2 ]]; then echo "FAIL $name: exit $rc (want 2): $out"; fails=$((fails + 1)); return; fi
-  if [[ "$out" != *"$want"* ]]; then echo "FAIL $name: message lacks '$want': $out"; fails=$((fails + 1)); return; fi
-  if compgen -G "$work/out-$name/*" >/dev/null; then
-    echo "FAIL $name: left output files: $(ls "$work/out-$name")"; fails=$((fails + 1)); return
-  fi
-  echo "ok   $name: $out"
-}
+prog=$fs
+outkey=run.output_dir
+want_rc=2
+source "$(dirname "$0")/expect_error.sh"
 
 printf '[capillary]\nlenght = 50\n' >"$work/typo.toml"
 expect_error unknown_key "unknown key 'capillary.lenght'; valid keys: geometry.type" "$work/typo.toml"

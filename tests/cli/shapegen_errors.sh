@@ -5,25 +5,10 @@ set -u
 sg=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fails=0
-
-expect_error() {  # name, expected message fragment, args...
-  local name=$1 want=$2
-  shift 2
-  local out rc
-  out=$("$sg" "$@" --set output.dir="$work/out-$name" 2>&1 >/dev/null)
-  rc=$?
-  if [[ $rc -eq 0 ]]; then
-    echo "FAIL $name: exit 0"; fails=$((fails + 1)); return
-  fi
-  if [[ "$out" != *"$want"* ]]; then
-    echo "FAIL $name: message lacks '$want': $out"; fails=$((fails + 1)); return
-  fi
-  if compgen -G "$work/out-$name/*" >/dev/null; then
-    echo "FAIL $name: left output files: $(ls "$work/out-$name")"; fails=$((fails + 1)); return
-  fi
-  echo "ok   $name: $out"
-}
+prog=$sg
+outkey=output.dir
+want_rc=0
+source "$(dirname "$0")/expect_error.sh"
 
 printf '[membrane]\nK_Z = 1\n' >"$work/unknown.toml"
 printf '[membrane]\nK_S = -1e-6\n' >"$work/negmod.toml"
