@@ -231,7 +231,14 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
       const Packed& a = pk[i];
       const double rhoi = a.rho, inv_rhoi = a.inv_rho;
       double ax = 0, ay = 0, az = 0, dr = 0;
-      for (std::uint32_t j : list_.of(i)) {
+      const auto nb = list_.of(i);
+      const std::uint32_t* J = nb.data();
+      const int cnt = static_cast<int>(nb.size());
+      // Every j appears once in a list, so the scattered reactions of one particle's pairs never
+      // collide: the loop is vectorised (gathers / scatters).
+#pragma omp simd reduction(+ : ax, ay, az, dr)
+      for (int k = 0; k < cnt; ++k) {
+        const std::uint32_t j = J[k];
         const Packed& b = pk[j];
         double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
         if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
