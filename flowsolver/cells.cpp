@@ -27,6 +27,7 @@ Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
     membranes_.push_back(std::make_unique<Membrane>(topo, file_.ref, m));
   }
   nodes_.resize(place_.size());
+  rest_volume_ = enclosed_volume(file_.topo, file_.rest);
 }
 
 std::vector<Points> Cells::placed_shapes() const {
@@ -109,7 +110,7 @@ void Cells::seed(sph::ParticleSet& p, const SurfaceQuery* wall, double channel_h
       p.cell[k] = static_cast<std::int32_t>(c);
       nodes_[c].push_back(p.id[k]);
     }
-    const double Vrest = enclosed_volume(file_.topo, shapes[c]);
+    const double Vrest = rest_volume_;  // rotation and translation keep it
     const double Vcyt = Vrest - 0.5 * N * Vm;
     if (cyt[c].empty() || Vcyt <= 0)
       throw std::invalid_argument("cell " + std::to_string(c + 1) + ": no cytoplasm fits inside at dp = " + std::to_string(sp.dp) + " um");

@@ -36,6 +36,7 @@ class Cells {
   int nodes_per_cell() const { return static_cast<int>(file_.topo.num_nodes); }
   const Membrane& membrane(size_t c = 0) const { return *membranes_[c]; }
   const MembraneFileData& file() const { return file_; }
+  double rest_volume() const { return rest_volume_; }  // enclosed volume of the rest shape (um^3)
 
   // Node positions of every cell (rest shape, rotated and moved), before seeding.
   std::vector<Points> placed_shapes() const;
@@ -61,6 +62,7 @@ class Cells {
   std::vector<std::vector<std::int64_t>> nodes_;  // per cell: particle ids in mesh order
   std::vector<std::int64_t> index_of_id_;
   Points work_x_, work_f_;
+  double rest_volume_ = 0;
 };
 
 }  // namespace rbc::flow

@@ -41,6 +41,36 @@ std::vector<vtk::PvdEntry> pvd_from_string(const std::string& text) {
   return v;
 }
 
+// The one list of per-cell diagnostic columns: CSV, cells.h5 and the checkpoint all use it.
+// Values are in output units (energies in J); energy terms follow the fixed columns.
+struct CellColumn {
+  std::string name, csv, unit;
+  double (*get)(const CellRow&);
+  void (*set)(CellRow&, double);
+};
+
+const std::vector<CellColumn>& cell_columns() {
+  static const std::vector<CellColumn> c = {
+      {"time", "time_ms", "ms", [](const CellRow& r) { return r.time; }, [](CellRow& r, double v) { r.time = v; }},
+      {"cell", "cell", "1", [](const CellRow& r) { return double(r.cell); }, [](CellRow& r, double v) { r.cell = int(v); }},
+      {"centroid_x", "x_um", "um", [](const CellRow& r) { return r.centroid(0); }, [](CellRow& r, double v) { r.centroid(0) = v; }},
+      {"centroid_y", "y_um", "um", [](const CellRow& r) { return r.centroid(1); }, [](CellRow& r, double v) { r.centroid(1) = v; }},
+      {"centroid_z", "z_um", "um", [](const CellRow& r) { return r.centroid(2); }, [](CellRow& r, double v) { r.centroid(2) = v; }},
+      {"velocity_x", "vx_m_per_s", "m/s", [](const CellRow& r) { return r.velocity(0); }, [](CellRow& r, double v) { r.velocity(0) = v; }},
+      {"velocity_y", "vy_m_per_s", "m/s", [](const CellRow& r) { return r.velocity(1); }, [](CellRow& r, double v) { r.velocity(1) = v; }},
+      {"velocity_z", "vz_m_per_s", "m/s", [](const CellRow& r) { return r.velocity(2); }, [](CellRow& r, double v) { r.velocity(2) = v; }},
+      {"DI", "DI", "1", [](const CellRow& r) { return r.DI; }, [](CellRow& r, double v) { r.DI = v; }},
+      {"area_ratio", "A_over_A0", "1", [](const CellRow& r) { return r.area_ratio; }, [](CellRow& r, double v) { r.area_ratio = v; }},
+      {"volume_ratio", "V_over_V0", "1", [](const CellRow& r) { return r.volume_ratio; }, [](CellRow& r, double v) { r.volume_ratio = v; }},
+      {"Eb_over_Kb", "Eb_over_Kb_um", "um", [](const CellRow& r) { return r.Eb_over_Kb; }, [](CellRow& r, double v) { r.Eb_over_Kb = v; }},
+      {"energy_total", "E_total_J", "J", [](const CellRow& r) { return r.energy.total / units::J; },
+       [](CellRow& r, double v) { r.energy.total = v * units::J; }},
+      {"wrong_side", "wrong_side", "1 (-1: not counted)", [](const CellRow& r) { return double(r.wrong_side); },
+       [](CellRow& r, double v) { r.wrong_side = long(v); }},
+  };
+  return c;
+}
+
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
 constexpr std::int64_t kCheckpointVersion = 1;
 
@@ -230,10 +260,9 @@ void Runner::sample_cells(bool count_wrong_side) {
   const auto& topo = cells.file().topo;
   for (size_t c = 0; c < cells.count(); ++c) {
     const Points x = cells.positions(particles_, scene_.box, c);
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
     Points vel(3, x.cols());
     cells.velocities(particles_, c, vel);
-    v = vel.rowwise().mean();
+    const Eigen::Vector3d v = vel.rowwise().mean();
     const double DI = scene_.channel ? deformation_index(x, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
                                      : capillary_deformation_index(x, Eigen::Vector3d::UnitX());
     // path tracking: crossings and blocking
@@ -256,7 +285,7 @@ void Runner::sample_cells(bool count_wrong_side) {
       tr.t_blocked = -1;
     }
     CellRow row{solver_->time / ms, static_cast<int>(c) + 1, centroid(x), v, DI,
-                surface_area(topo, x) / cells.file().ref.A0, enclosed_volume(topo, x) / enclosed_volume(topo, cells.file().rest),
+                surface_area(topo, x) / cells.file().ref.A0, enclosed_volume(topo, x) / cells.rest_volume(),
                 normalized_bending_energy(topo, x, cells.file().ref.rest_angle), cells.membrane(c).energies(x),
                 count_wrong_side ? wrong_side_count(c, x) : -1};
     cell_rows_.push_back(row);
@@ -270,15 +299,15 @@ void Runner::write_cells() {
   s.precision(10);
   s << "# flowsolver per-cell diagnostics; " << version_string() << "\n";
   s << "# cell 1 is the one nearest the constriction; energies in J; V/V0 relative to the rest shape's volume\n";
-  s << "time_ms,cell,x_um,y_um,z_um,vx_m_per_s,vy_m_per_s,vz_m_per_s,DI,A_over_A0,V_over_V0,Eb_over_Kb_um,E_total_J";
-  for (const auto& n : cell_rows_.empty() ? std::vector<std::string>{} : cell_rows_.front().energy.names) s << ",E_" << n << "_J";
-  s << ",wrong_side\n";
+  const auto& cols = cell_columns();
+  const std::vector<std::string> terms = cell_rows_.empty() ? std::vector<std::string>{} : cell_rows_.front().energy.names;
+  for (size_t k = 0; k < cols.size(); ++k) s << (k ? "," : "") << cols[k].csv;
+  for (const auto& n : terms) s << ",E_" << n << "_J";
+  s << '\n';
   for (const auto& r : cell_rows_) {
-    s << r.time << ',' << r.cell << ',' << r.centroid(0) << ',' << r.centroid(1) << ',' << r.centroid(2) << ','
-      << r.velocity(0) << ',' << r.velocity(1) << ',' << r.velocity(2) << ',' << r.DI << ',' << r.area_ratio << ','
-      << r.volume_ratio << ',' << r.Eb_over_Kb << ',' << r.energy.total / J;
+    for (size_t k = 0; k < cols.size(); ++k) s << (k ? "," : "") << cols[k].get(r);
     for (double e : r.energy.values) s << ',' << e / J;
-    s << ',' << r.wrong_side << '\n';
+    s << '\n';
   }
   io::write_text_file((fs::path(dir_) / "cells.csv").string(), s.str());
   {
@@ -303,31 +332,16 @@ void Runner::write_cells() {
       f.attr("version", version_string());
       f.attr("scene", scene_.cfg.to_toml());
       auto g = f.create_group("cells");
-      std::vector<double> t, cell, cx, cy, cz, vx, vy, vz, di, ar, vr, eb, et, ws;
-      std::vector<std::vector<double>> terms(cell_rows_.empty() ? 0 : cell_rows_.front().energy.values.size());
-      for (const auto& r : cell_rows_) {
-        t.push_back(r.time); cell.push_back(r.cell);
-        cx.push_back(r.centroid(0)); cy.push_back(r.centroid(1)); cz.push_back(r.centroid(2));
-        vx.push_back(r.velocity(0)); vy.push_back(r.velocity(1)); vz.push_back(r.velocity(2));
-        di.push_back(r.DI); ar.push_back(r.area_ratio); vr.push_back(r.volume_ratio); eb.push_back(r.Eb_over_Kb);
-        et.push_back(r.energy.total / J); ws.push_back(static_cast<double>(r.wrong_side));
-        for (size_t k = 0; k < terms.size(); ++k) terms[k].push_back(r.energy.values[k] / J);
+      for (const auto& col : cols) {
+        std::vector<double> v;
+        for (const auto& r : cell_rows_) v.push_back(col.get(r));
+        g.write(col.name, v, 0, col.unit);
       }
-      g.write("time", t, 0, "ms");
-      g.write("cell", cell, 0, "1");
-      g.write("centroid_x", cx, 0, "um");
-      g.write("centroid_y", cy, 0, "um");
-      g.write("centroid_z", cz, 0, "um");
-      g.write("velocity_x", vx, 0, "m/s");
-      g.write("velocity_y", vy, 0, "m/s");
-      g.write("velocity_z", vz, 0, "m/s");
-      g.write("DI", di, 0, "1");
-      g.write("area_ratio", ar, 0, "1");
-      g.write("volume_ratio", vr, 0, "1");
-      g.write("Eb_over_Kb", eb, 0, "um");
-      g.write("energy_total", et, 0, "J");
-      for (size_t k = 0; k < terms.size(); ++k) g.write("energy_" + cell_rows_.front().energy.names[k], terms[k], 0, "J");
-      g.write("wrong_side", ws, 0, "1 (-1: not counted)");
+      for (size_t k = 0; k < terms.size(); ++k) {
+        std::vector<double> v;
+        for (const auto& r : cell_rows_) v.push_back(r.energy.values[k] / J);
+        g.write("energy_" + terms[k], v, 0, "J");
+      }
       std::vector<double> tn, to, tb, xp;
       for (const auto& tr : tracks_) {
         tn.push_back(tr.t_narrowest); to.push_back(tr.t_outlet); tb.push_back(tr.t_blocked); xp.push_back(tr.x);
@@ -409,17 +423,17 @@ void Runner::write_checkpoint(const std::string& path) {
       std::vector<double> tr;
       for (const auto& t : tracks_) tr.insert(tr.end(), {t.x, t.t_narrowest, t.t_outlet, t.slow_since, t.t_blocked});
       c.write("tracks", tr, 5, "um, ms, ms, ms, ms");
+      // diagnostics so far: the cell columns, then the energy terms (J)
+      const auto& cols = cell_columns();
       std::vector<double> rows;
       std::string names;
       for (const auto& r : cell_rows_) {
-        rows.insert(rows.end(), {r.time, double(r.cell), r.centroid(0), r.centroid(1), r.centroid(2), r.velocity(0),
-                                 r.velocity(1), r.velocity(2), r.DI, r.area_ratio, r.volume_ratio, r.Eb_over_Kb,
-                                 r.energy.total, double(r.wrong_side)});
-        rows.insert(rows.end(), r.energy.values.begin(), r.energy.values.end());
+        for (const auto& col : cols) rows.push_back(col.get(r));
+        for (double e : r.energy.values) rows.push_back(e / J);
       }
       if (!cell_rows_.empty())
         for (const auto& n : cell_rows_.front().energy.names) names += (names.empty() ? "" : ",") + n;
-      c.write("rows", rows, cell_rows_.empty() ? 0 : 14 + cell_rows_.front().energy.values.size(), "internal");
+      c.write("rows", rows, cell_rows_.empty() ? 0 : cols.size() + cell_rows_.front().energy.values.size(), "cells.h5 units");
       c.attr("energy_names", names);
       c.attr("pvd", pvd_to_string(cells_pvd_));
     }
@@ -494,13 +508,13 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     }
     std::vector<size_t> rd;
     const auto rows = cg.read_double("rows", &rd);
-    const size_t w = 14 + names.size();
-    for (size_t k = 0; w > 14 && k + w <= rows.size(); k += w) {
-      CellRow row{rows[k], int(rows[k + 1]), {rows[k + 2], rows[k + 3], rows[k + 4]}, {rows[k + 5], rows[k + 6], rows[k + 7]},
-                  rows[k + 8], rows[k + 9], rows[k + 10], rows[k + 11], {}, long(rows[k + 13])};
+    const auto& cols = cell_columns();
+    const size_t w = cols.size() + names.size();
+    for (size_t k = 0; !names.empty() && k + w <= rows.size(); k += w) {
+      CellRow row{};
+      for (size_t i = 0; i < cols.size(); ++i) cols[i].set(row, rows[k + i]);
       row.energy.names = names;
-      row.energy.values.assign(rows.begin() + long(k + 14), rows.begin() + long(k + w));
-      row.energy.total = rows[k + 12];
+      for (size_t i = 0; i < names.size(); ++i) row.energy.values.push_back(rows[k + cols.size() + i] * J);
       r.cell_rows_.push_back(row);
     }
     r.cells_pvd_ = pvd_from_string(cg.attr_string("pvd"));
