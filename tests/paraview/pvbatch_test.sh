@@ -19,7 +19,12 @@ moving=$(sed -n 's/^particles: \([0-9]*\) moving.*/\1/p' "$work/log")
 echo "flowsolver run: $moving moving particles"
 export PYTHONPATH="$pypath${PYTHONPATH:+:$PYTHONPATH}"
 pvbatch "$root/tests/paraview/check_run.py" "$work/run" 3 "$moving" 600
-xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$root/scripts/render_snapshot.py" "$work/run" "$work/snap.png"
+# xvfb-run can fail to start its X server on a loaded machine: one retry, with the error shown.
+render() { xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$root/scripts/render_snapshot.py" "$work/run" "$work/snap.png"; }
+if ! render >"$work/render.log" 2>&1; then
+  echo "render failed once:"; cat "$work/render.log"; sleep 2
+  render
+fi
 size=$(stat -c %s "$work/snap.png")
 [[ $size -gt 10000 ]] || { echo "snapshot too small: $size bytes"; exit 1; }
 echo "snapshot rendered: $size bytes"
