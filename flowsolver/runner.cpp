@@ -299,6 +299,9 @@ void Runner::write_cells() {
   s.precision(10);
   s << "# flowsolver per-cell diagnostics; " << version_string() << "\n";
   s << "# cell 1 is the one nearest the constriction; energies in J; V/V0 relative to the rest shape's volume\n";
+  if (scene_.channel)
+    s << "# shear channel: shear rate " << scene_.shear_rate() * 1e6 << " 1/s, shear stress "
+      << scene_.shear_rate() * scene_.sph.species[0].mu / Pa << " Pa; DI = extent along x / extent along y\n";
   const auto& cols = cell_columns();
   const std::vector<std::string> terms = cell_rows_.empty() ? std::vector<std::string>{} : cell_rows_.front().energy.names;
   for (size_t k = 0; k < cols.size(); ++k) s << (k ? "," : "") << cols[k].csv;
@@ -331,6 +334,10 @@ void Runner::write_cells() {
       f.attr("program", std::string("flowsolver"));
       f.attr("version", version_string());
       f.attr("scene", scene_.cfg.to_toml());
+      if (scene_.channel) {  // S1: strain = shear rate x time
+        f.attr("shear_rate_per_s", scene_.shear_rate() * 1e6);
+        f.attr("shear_stress_Pa", scene_.shear_rate() * scene_.sph.species[0].mu / Pa);
+      }
       auto g = f.create_group("cells");
       for (const auto& col : cols) {
         std::vector<double> v;
@@ -540,7 +547,7 @@ RunStatus Runner::run() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const auto& cfg = scene_.cfg;
-  const double t_end = cfg.real("run.end_time") * ms;
+  const double t_end = scene_.end_time;
   const double ck = cfg.real("run.checkpoint_interval") * ms;
   const long max_steps = static_cast<long>(cfg.integer("run.max_steps"));
   const double progress_s = cfg.real("run.progress_interval");
@@ -608,7 +615,7 @@ RunStatus Runner::run() {
         std::snprintf(b, sizeof b, "  cell 1 at x %.2f um", tracks_.front().x);
         cell = b;
       }
-      std::fprintf(stdout, "step %8ld  t %.5f ms  dt %.3e us  %.2f M particle-steps/s  %.1f s/us  ETA %.0f s (to end_time)%s\n",
+      std::fprintf(stdout, "step %8ld  t %.5f ms  dt %.3e us  %.2f M particle-steps/s  %.1f s/us  ETA %.0f s%s\n",
                    solver_->steps, solver_->time / ms, solver_->next_dt(), rate / 1e6, 1.0 / sim_rate, eta, cell.c_str());
       std::fflush(stdout);
       last = now;

@@ -30,6 +30,11 @@ const config::Schema& schema() {
     real("channel.height", 10.0, "um", "Shear channel: plate gap H (y).");
     real("channel.width", 10.0, "um", "Shear channel: periodic span (z).");
     s.add({"channel.plate_velocity", Type::real, 0.0, "m/s", "Plates at y = +-H/2 move at +-v along x.", {}, {}});
+    s.add({"channel.shear_stress", Type::real, 0.0, "Pa",
+           "S1: shear stress tau = 2 v mu_plasma / H; sets the plate speed v (0: use channel.plate_velocity).", {}, {}});
+    s.add({"channel.initial_shear", Type::boolean, true, "",
+           "Start every fluid particle (and the cell) on the steady linear profile v_x = 2 v y / H (false: at rest).",
+           {}, {}});
     s.add({"surface.file", Type::string, std::string(""), "", "Closed wall surface (STL or gmsh .msh), in um.", {}, {}});
     s.add({"surface.periodic_x", Type::boolean, false, "",
            "Periodic along x: the triangles on the planes of least and largest x are end caps.", {}, {}});
@@ -80,6 +85,8 @@ const config::Schema& schema() {
            "cell has reached the outlet (x = L, counted along its path) or is blocked.", {},
            {"end_time", "first_cell_at_narrowest", "cells_done"}});
     real("run.end_time", 0.02, "ms", "Simulated time to reach.");
+    real("run.end_strain", 0.0, "",
+         "Sheared channel: stop at this strain (shear rate x time) instead of run.end_time (0: off).", non_negative());
     real("run.output_interval", 0.002, "ms", "Time between VTK outputs.");
     real("run.series_interval", 0.0, "ms", "Time between time-series samples (0: output_interval / 10).", non_negative());
     real("run.checkpoint_interval", 0.01, "ms", "Time between checkpoints (0: only at the end and on SIGINT/SIGTERM).", non_negative());
@@ -130,6 +137,8 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& ke
 
 }  // namespace
 
+double Scene::shear_rate() const { return channel ? 2.0 * channel->plate_velocity / channel->height : 0.0; }
+
 bool Scene::escaped(double x, double y, double z) const {
   if (channel) return std::abs(y) > 0.5 * channel->height + 0.5 * sph.dp;
   return !query->inside(x, y, z) && query->distance(x, y, z) > 0.5 * sph.dp;
@@ -137,7 +146,7 @@ bool Scene::escaped(double x, double y, double z) const {
 
 Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log) {
   using namespace units;
-  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0, nullptr};
+  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0.05, 0, nullptr};
   const double dp = cfg.real("sph.dp");
   const double h = cfg.real("sph.h_factor") * dp;
   const int layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
@@ -174,8 +183,17 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     max_radius = sc.profile->max_radius();
     if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, true, rho_pl, rho_pl);
   } else if (sc.type == "channel") {
-    sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"),
-                               cfg.real("channel.plate_velocity")};
+    double v = cfg.real("channel.plate_velocity");
+    const double tau = cfg.real("channel.shear_stress");
+    if (tau != 0) {
+      if (v != 0)
+        throw config::ConfigError("keys 'channel.shear_stress' and 'channel.plate_velocity': set one of them, not both");
+      // tau = 2 v mu / H  ->  v = tau H / (2 mu); internal units: m/s = um/us
+      v = tau * Pa * cfg.real("channel.height") / (2.0 * cfg.real("fluid.plasma_viscosity") * Pa_s);
+      log << "channel: shear stress " << tau << " Pa -> plate speed " << v << " m/s, shear rate "
+          << 2.0 * v / cfg.real("channel.height") * 1e6 << " 1/s\n";
+    }
+    sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"), v};
     refuse_dp(sc.channel->height, "channel height");
     sc.flow_length = sc.channel->length;
     sc.section_x = 0.5 * sc.channel->length;
@@ -231,6 +249,14 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   }
   p.c = c;
   sc.max_density_error = cfg.real("sph.max_density_error");
+  sc.end_time = cfg.real("run.end_time") * ms;
+  if (cfg.real("run.end_strain") > 0) {
+    if (sc.shear_rate() == 0)
+      throw config::ConfigError("key 'run.end_strain': needs geometry.type = \"channel\" with moving plates "
+                                "(channel.shear_stress or channel.plate_velocity)");
+    sc.end_time = cfg.real("run.end_strain") / std::abs(sc.shear_rate());
+    log << "run: strain " << cfg.real("run.end_strain") << " -> end time " << sc.end_time / ms << " ms\n";
+  }
   if (seed) particles = std::move(seeded.particles);
   // Red blood cells
   const std::string layout = cfg.string("cells.layout");
@@ -275,6 +301,12 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
       log << "cells: " << sc.cells->count() << " x " << sc.cells->nodes_per_cell() << " membrane nodes; particles "
           << before << " -> " << particles.size() << "\n";
     }
+  }
+  if (seed && sc.shear_rate() != 0 && cfg.boolean("channel.initial_shear")) {
+    const double g = sc.shear_rate();
+    for (size_t i = 0; i < particles.size(); ++i)
+      if (!particles.is_wall(i)) particles.vx[i] = g * particles.y[i];
+    log << "channel: particles start on the linear shear profile\n";
   }
   if (seed) {
     log << "seeded (before cells): " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "

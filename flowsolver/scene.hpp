@@ -28,7 +28,10 @@ struct Scene {
   double flow_length = 0;  // length the pressure drop acts over (periodic length)
   double section_x = 0;    // plane of the flow-rate diagnostic (narrowest section)
   double max_density_error = 0.05;
+  double end_time = 0;  // internal time units: run.end_time, or run.end_strain / shear rate
   std::unique_ptr<Cells> cells;  // red blood cells, if any
+  // Sheared channel: 2 v / H (1/us, internal); 0 otherwise.
+  double shear_rate() const;
   // True where a non-wall particle at (x, y, z) has left the fluid region.
   bool escaped(double x, double y, double z) const;
 };
