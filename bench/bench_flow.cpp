@@ -102,6 +102,13 @@ int main(int argc, char** argv) {
     ref = r;
   }
   const int threads = std::min(2, omp_get_num_procs());
+  {
+    auto over = base;
+    over.push_back("sph.precision=mixed");
+    const Result m = measure(config::Config::load(flow::schema(), "", over), threads, steps);
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma-mix", threads, m.moving, m.wall, m.rate, m.s_per_us, "-");
+    std::printf("mixed / double precision particle-steps per second (%d threads): %.3f\n", threads, m.rate / ref.rate);
+  }
   const Result c = measure(coupled, threads, steps);
   std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,
               100 * c.membrane_share);

@@ -48,13 +48,18 @@ const config::Schema& schema() {
     real("sph.dp", 0.4, "um", "Particle spacing (quick preset 0.5, paper 0.4).");
     real("sph.h_factor", 1.3, "", "Smoothing length h over dp.");
     s.add({"sph.kernel", Type::string, std::string("wendland_c2"), "", "Smoothing kernel.", {}, {"wendland_c2", "cubic_spline"}});
-    real("sph.sound_speed", 0.0, "m/s", "Sound speed (0: max(10 u_max, sqrt(dp_drive / (0.01 rho)))).", non_negative());
+    real("sph.sound_speed", 0.0, "m/s",
+         "Sound speed (0: auto, max(10 u_max, sqrt(dp_drive / (0.01 rho)), sqrt(tau / (0.01 rho))), raised to where "
+         "the CFL step equals the viscous step: a stiffer fluid at no cost in steps).", non_negative());
     s.add({"sph.background_pressure", Type::real, 0.0, "Pa", "Added to every pressure (equation of state).", {}, {}});
     real("sph.density_diffusion", 0.1, "", "delta of the density diffusion term (0: off).", non_negative());
     real("sph.cfl", 0.25, "", "dt <= cfl h / (c + v_max).");
     real("sph.viscous_number", 0.125, "", "dt <= viscous_number h^2 / nu_max.");
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
+    s.add({"sph.precision", Type::string, std::string("double"), "",
+           "Pair loop arithmetic: double, or mixed (pair terms in float, positions relative to the box, "
+           "per-particle sums and the integration in double).", {}, {"double", "mixed"}});
     s.add({"sph.min_particles_across", Type::integer, std::int64_t{5}, "",
            "Refuse a dp that puts fewer particles across the narrowest diameter.", at_least(2), {}});
     real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");
@@ -227,6 +232,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   p.visc = cfg.real("sph.viscous_number");
   p.force = cfg.real("sph.force_number");
   p.skin = cfg.real("sph.skin");
+  p.mixed_precision = cfg.string("sph.precision") == "mixed";
   auto& S = p.species;
   using sph::Species;
   S[int(Species::plasma)] = {rho_pl, cfg.real("fluid.plasma_viscosity") * Pa_s, {0, 0, 0}};
@@ -236,16 +242,29 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   // Pressure drop realised as the equivalent body force g_k = dp / (rho_k L) along x.
   const double dP = (cfg.real("drive.inlet_pressure") - cfg.real("drive.outlet_pressure")) * Pa;
   for (int k = 0; k < 3; ++k) S[k].g = {dP / (S[k].rho0 * sc.flow_length), 0, 0};
-  // Sound speed rule (MODEL.md): c >= max(10 u_max, sqrt(dp / (0.01 rho))); u_max estimated as the
-  // centre speed of Poiseuille flow in the widest section, or the plate speed.
+  // Sound speed rule (MODEL.md): c >= max(10 u_max, sqrt(dp / (0.01 rho))), plus the same bound
+  // for the plates' shear stress; u_max estimated as the centre speed of Poiseuille flow in the
+  // widest section, or the plate speed. Where the viscous limit sets a shorter step than the CFL
+  // limit would at that c (runs with cytoplasm), c is raised until the two steps are equal: the
+  // fluid gets stiffer (smaller density errors, less volume drift of the cells) for free.
   double c = cfg.real("sph.sound_speed");
   if (c == 0) {
     const double G = std::abs(dP) / sc.flow_length;
     double u = G * max_radius * max_radius / (4.0 * S[0].mu);
-    if (sc.channel) u = std::max(G * sc.channel->height * sc.channel->height / (8.0 * S[0].mu), std::abs(sc.channel->plate_velocity));
-    c = std::max(10.0 * u, std::sqrt(std::abs(dP) / (0.01 * S[0].rho0)));
-    if (c == 0) c = 1.0;
-    log << "sound speed (auto): " << c << " m/s (u_max estimate " << u << " m/s)\n";
+    double stress = std::abs(dP);
+    if (sc.channel) {
+      u = std::max(G * sc.channel->height * sc.channel->height / (8.0 * S[0].mu), std::abs(sc.channel->plate_velocity));
+      stress = std::max(stress, std::abs(sc.shear_rate()) * S[0].mu);
+    }
+    const double c_rule = std::max(10.0 * u, std::sqrt(stress / (0.01 * S[0].rho0)));
+    double nu = S[0].mu / S[0].rho0;
+    if (cfg.string("cells.layout") != "none")
+      for (int k : {int(Species::cytoplasm), int(Species::membrane)}) nu = std::max(nu, S[k].mu / S[k].rho0);
+    const double c_free = p.cfl * p.h / (p.visc * p.h * p.h / nu) - 2.0 * u;  // room for v_max up to 2 u
+    c = std::max(c_rule, c_free);
+    if (c <= 0) c = 1.0;
+    log << "sound speed (auto): " << c << " m/s (rule " << c_rule << " m/s with u_max estimate " << u
+        << " m/s; no-cost bound " << c_free << " m/s)\n";
   }
   p.c = c;
   sc.max_density_error = cfg.real("sph.max_density_error");

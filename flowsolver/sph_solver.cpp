@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <omp.h>
@@ -22,6 +23,7 @@ void SphSolver::initialize(bool from_reference) {
     // which the state no longer holds): the continuation is that of the uninterrupted run.
     query_.assign(p_.size(), 1);
     list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
+    list_.partition(p_.species_is_wall());
   } else {
     rebuild(true);
     compute_forces();
@@ -45,6 +47,7 @@ void SphSolver::rebuild(bool sort) {
   p_.z0 = p_.z;
   query_.assign(p_.size(), 1);
   list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
+  list_.partition(p_.species_is_wall());
   ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
 }
 
@@ -152,32 +155,35 @@ void SphSolver::wall_boundary() {
   }
 }
 
+template <class T>
 void SphSolver::pack() {
   const size_t n = p_.size();
-  pk_.resize(n);
+  auto& pk = packed<T>();
+  pk.resize(n);
   const double mu_wall = prm_.species[static_cast<int>(Species::plasma)].mu;
+  const double x0 = box_.lo[0], y0 = box_.lo[1], z0 = box_.lo[2];
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     const bool wall = p_.is_wall(i);
     const auto& sp = prm_.species[p_.species[i]];
-    Packed& q = pk_[i];
-    q.x = p_.x[i];
-    q.y = p_.y[i];
-    q.z = p_.z[i];
-    q.vx = p_.vx[i];
-    q.vy = p_.vy[i];
-    q.vz = p_.vz[i];
-    q.cvx = wall ? p_.wvx[i] : p_.vx[i];
-    q.cvy = wall ? p_.wvy[i] : p_.vy[i];
-    q.cvz = wall ? p_.wvz[i] : p_.vz[i];
-    q.pr2 = p_.p[i] / (p_.rho[i] * p_.rho[i]);
-    q.V = p_.m[i] / p_.rho[i];
-    q.mu = wall ? mu_wall : sp.mu;
-    q.dev = wall ? 0.0 : p_.rho[i] - sp.rho0;
-    q.diffuse = wall ? 0.0 : 1.0;
-    q.m = p_.m[i];
-    q.rho = p_.rho[i];
-    q.inv_rho = 1.0 / p_.rho[i];
+    Packed<T>& q = pk[i];
+    q.x = static_cast<T>(p_.x[i] - x0);
+    q.y = static_cast<T>(p_.y[i] - y0);
+    q.z = static_cast<T>(p_.z[i] - z0);
+    q.vx = static_cast<T>(p_.vx[i]);
+    q.vy = static_cast<T>(p_.vy[i]);
+    q.vz = static_cast<T>(p_.vz[i]);
+    q.cvx = static_cast<T>(wall ? p_.wvx[i] : p_.vx[i]);
+    q.cvy = static_cast<T>(wall ? p_.wvy[i] : p_.vy[i]);
+    q.cvz = static_cast<T>(wall ? p_.wvz[i] : p_.vz[i]);
+    q.pr2 = static_cast<T>(p_.p[i] / (p_.rho[i] * p_.rho[i]));
+    q.V = static_cast<T>(p_.m[i] / p_.rho[i]);
+    q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
+    q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
+    q.diffuse = wall ? T(0) : T(1);
+    q.m = static_cast<T>(p_.m[i]);
+    q.rho = static_cast<T>(p_.rho[i]);
+    q.inv_rho = static_cast<T>(1.0 / p_.rho[i]);
     q.pad = 0;
   }
 }
@@ -185,18 +191,20 @@ void SphSolver::pack() {
 namespace {
 
 // W'(r)/r of the Wendland C2 kernel, branch-free (0 outside the support) for the pair loop.
+template <class T>
 struct WendlandGrad {
-  double inv_h, c;
-  explicit WendlandGrad(const sph::Kernel& k) : inv_h(1.0 / k.h()), c(k.grad_factor(0.0)) {}
-  double operator()(double r2) const {
-    const double t = std::max(0.0, 1.0 - 0.5 * std::sqrt(r2) * inv_h);
+  T inv_h, c;
+  explicit WendlandGrad(const sph::Kernel& k) : inv_h(T(1.0 / k.h())), c(T(k.grad_factor(0.0))) {}
+  T operator()(T r2) const {
+    const T t = std::max(T(0), T(1) - T(0.5) * std::sqrt(r2) * inv_h);
     return c * t * t * t;
   }
 };
 
+template <class T>
 struct GenericGrad {
   const sph::Kernel* k;
-  double operator()(double r2) const { return k->grad_factor(std::sqrt(r2)); }
+  T operator()(T r2) const { return static_cast<T>(k->grad_factor(std::sqrt(double(r2)))); }
 };
 
 }  // namespace
@@ -208,68 +216,86 @@ struct GenericGrad {
 // count (and bit-for-bit between runs on one thread).
 // The periodic axes are template parameters: the minimum-image correction costs nothing on
 // the other axes.
-template <class Grad, bool PX, bool PY, bool PZ>
+template <class T, class Grad, bool PX, bool PY, bool PZ>
 void SphSolver::fluid_rates_with(const Grad& grad) {
   const size_t n = p_.size();
-  const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
-  double L[3], hL[3];
+  const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
+  T L[3], hL[3];
   for (int a = 0; a < 3; ++a) {
-    L[a] = box_.periodic[a] ? box_.length(a) : 0.0;
-    hL[a] = box_.periodic[a] ? 0.5 * box_.length(a) : 1e300;
+    L[a] = box_.periodic[a] ? static_cast<T>(box_.length(a)) : T(0);
+    hL[a] = box_.periodic[a] ? static_cast<T>(0.5 * box_.length(a)) : std::numeric_limits<T>::max();
   }
-  const Packed* pk = pk_.data();
+  const Packed<T>* pk = packed<T>().data();
+  auto& accs = accumulators<T>();
   const int nt = omp_get_max_threads();
-  acc_.resize(static_cast<size_t>(nt));
+  accs.resize(static_cast<size_t>(nt));
 #pragma omp parallel num_threads(nt)
   {
-    auto& acc = acc_[static_cast<size_t>(omp_get_thread_num())];
-    acc.assign(4 * n, 0.0);  // interleaved (ax, ay, az, drho) per particle: one cache line
-    double* A = acc.data();
+    auto& acc = accs[static_cast<size_t>(omp_get_thread_num())];
+    acc.assign(4 * n, T(0));  // interleaved (ax, ay, az, drho) per particle
+    T* A = acc.data();
 #pragma omp for schedule(static, 1024)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
-      const Packed& a = pk[i];
-      const double rhoi = a.rho, inv_rhoi = a.inv_rho;
-      double ax = 0, ay = 0, az = 0, dr = 0;
+      const Packed<T>& a = pk[i];
+      const T rhoi = a.rho, inv_rhoi = a.inv_rho;
+      T ax = 0, ay = 0, az = 0, dr = 0;
       const auto nb = list_.of(i);
       const std::uint32_t* J = nb.data();
       const int cnt = static_cast<int>(nb.size());
-      // Every j appears once in a list, so the scattered reactions of one particle's pairs never
-      // collide: the loop is vectorised (gathers / scatters).
+      const int nf = static_cast<int>(list_.split(i));  // fluid partners first, then walls
+      // Fluid partners. Every j appears once in a list, so the scattered reactions of one
+      // particle's pairs never collide: the loop is vectorised (gathers / scatters).
 #pragma omp simd reduction(+ : ax, ay, az, dr)
-      for (int k = 0; k < cnt; ++k) {
+      for (int k = 0; k < nf; ++k) {
         const std::uint32_t j = J[k];
-        const Packed& b = pk[j];
-        double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+        const Packed<T>& b = pk[j];
+        T dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
         if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
         if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
         if constexpr (PZ) dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        const double F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
+        const T r2 = dx * dx + dy * dy + dz * dz;
+        const T F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
         // (no early exit beyond the support: a branch costs more than the arithmetic)
-        const double fp = -(a.pr2 + b.pr2) * F;  // pressure, times m_j (on i) or m_i (on j)
+        const T fp = -(a.pr2 + b.pr2) * F;  // pressure, times m_j (on i) or m_i (on j)
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
-        const double fv = (a.mu + b.mu) * F;
-        const double vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
-        const double cvx = a.vx - b.cvx, cvy = a.vy - b.cvy, cvz = a.vz - b.cvz;
-        const double cont = F * (cvx * dx + cvy * dy + cvz * dz);
-        const double ddev = diff * b.diffuse * (b.dev - a.dev) * F;
-        const double vi = b.V * inv_rhoi;
+        const T fv = (a.mu + b.mu) * F;
+        const T vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+        const T cont = F * (vx * dx + vy * dy + vz * dz);
+        const T ddev = diff * (b.dev - a.dev) * F;
+        const T Vj = b.m * b.inv_rho, vi = Vj * inv_rhoi, vj = a.V * b.inv_rho;
         ax += b.m * fp * dx + vi * fv * vx;
         ay += b.m * fp * dy + vi * fv * vy;
         az += b.m * fp * dz + vi * fv * vz;
-        dr += b.V * (rhoi * cont - ddev);
-        if (b.diffuse != 0.0) {  // a fluid partner: apply the reaction
-          const double vj = a.V * b.inv_rho;
-          double* Aj = A + 4 * static_cast<size_t>(j);
-          Aj[0] -= a.m * fp * dx + vj * fv * vx;
-          Aj[1] -= a.m * fp * dy + vj * fv * vy;
-          Aj[2] -= a.m * fp * dz + vj * fv * vz;
-          Aj[3] += a.V * (b.rho * cont + ddev);
-        }
+        dr += Vj * (rhoi * cont - ddev);
+        T* Aj = A + 4 * static_cast<size_t>(j);  // the reaction
+        Aj[0] -= a.m * fp * dx + vj * fv * vx;
+        Aj[1] -= a.m * fp * dy + vj * fv * vy;
+        Aj[2] -= a.m * fp * dz + vj * fv * vz;
+        Aj[3] += a.V * (b.rho * cont + ddev);
       }
-      double* Ai = A + 4 * i;
+      // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
+      // continuity, no density diffusion.
+#pragma omp simd reduction(+ : ax, ay, az, dr)
+      for (int k = nf; k < cnt; ++k) {
+        const Packed<T>& b = pk[J[k]];
+        T dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+        if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
+        if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
+        if constexpr (PZ) dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
+        const T F = grad(dx * dx + dy * dy + dz * dz);
+        const T fp = -(a.pr2 + b.pr2) * F;
+        const T fv = (a.mu + b.mu) * F;
+        const T vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+        const T cont = F * ((a.vx - b.cvx) * dx + (a.vy - b.cvy) * dy + (a.vz - b.cvz) * dz);
+        const T vi = b.V * inv_rhoi;
+        ax += b.m * fp * dx + vi * fv * vx;
+        ay += b.m * fp * dy + vi * fv * vy;
+        az += b.m * fp * dz + vi * fv * vz;
+        dr += b.V * rhoi * cont;
+      }
+      T* Ai = A + 4 * i;
       Ai[0] += ax;
       Ai[1] += ay;
       Ai[2] += az;
@@ -280,7 +306,7 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
       if (p_.is_wall(i)) continue;
       double ax = 0, ay = 0, az = 0, dr = 0;
       for (int t = 0; t < nt; ++t) {
-        const double* At = acc_[static_cast<size_t>(t)].data() + 4 * i;
+        const T* At = accs[static_cast<size_t>(t)].data() + 4 * i;
         ax += At[0];
         ay += At[1];
         az += At[2];
@@ -296,23 +322,30 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
   }
 }
 
-template <class Grad>
+template <class T, class Grad>
 void SphSolver::fluid_rates_dispatch(const Grad& g) {
   const auto& P = box_.periodic;
   const int mask = P[0] | (P[1] << 1) | (P[2] << 2);
   switch (mask) {
-    case 0: return fluid_rates_with<Grad, false, false, false>(g);
-    case 1: return fluid_rates_with<Grad, true, false, false>(g);
-    case 5: return fluid_rates_with<Grad, true, false, true>(g);
-    case 7: return fluid_rates_with<Grad, true, true, true>(g);
-    default: return fluid_rates_with<Grad, true, true, true>(g);  // correct for any mask
+    case 0: return fluid_rates_with<T, Grad, false, false, false>(g);
+    case 1: return fluid_rates_with<T, Grad, true, false, false>(g);
+    case 5: return fluid_rates_with<T, Grad, true, false, true>(g);
+    case 7: return fluid_rates_with<T, Grad, true, true, true>(g);
+    default: return fluid_rates_with<T, Grad, true, true, true>(g);  // correct for any mask
   }
 }
 
 void SphSolver::fluid_rates() {
-  pack();
-  if (prm_.kernel == sph::KernelType::wendland_c2) fluid_rates_dispatch(WendlandGrad(kernel_));
-  else fluid_rates_dispatch(GenericGrad{&kernel_});
+  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
+  if (prm_.mixed_precision) {
+    pack<float>();
+    if (wendland) fluid_rates_dispatch<float>(WendlandGrad<float>(kernel_));
+    else fluid_rates_dispatch<float>(GenericGrad<float>{&kernel_});
+  } else {
+    pack<double>();
+    if (wendland) fluid_rates_dispatch<double>(WendlandGrad<double>(kernel_));
+    else fluid_rates_dispatch<double>(GenericGrad<double>{&kernel_});
+  }
 }
 
 double SphSolver::choose_dt() {

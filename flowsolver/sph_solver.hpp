@@ -7,6 +7,8 @@
 // is a gather in a fixed order, so results do not depend on the thread count.
 #include <array>
 #include <functional>
+#include <type_traits>
+#include <vector>
 
 #include "rbc/sph/kernel.hpp"
 #include "rbc/sph/neighbours.hpp"
@@ -31,6 +33,7 @@ struct SphParams {
   double visc = 0.125;   // dt <= visc h^2 / nu_max
   double force = 0.25;   // dt <= force sqrt(h / a_max)
   double skin = 0.15;    // neighbour-list skin as a fraction of h
+  bool mixed_precision = false;  // pair loop in float (positions relative to the box), sums in double
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
 
@@ -72,26 +75,42 @@ class SphSolver {
   void compute_forces();
   void wall_boundary();
   void fluid_rates();
-  template <class Grad, bool PX, bool PY, bool PZ>
+  template <class T, class Grad, bool PX, bool PY, bool PZ>
   void fluid_rates_with(const Grad& grad);
-  template <class Grad>
+  template <class T, class Grad>
   void fluid_rates_dispatch(const Grad& grad);
+  template <class T>
   void pack();
-  // Per-particle data that the pair loop reads of its neighbours, packed in one 144-byte record
-  // so that one neighbour costs two cache lines instead of a dozen scattered loads.
-  struct alignas(16) Packed {
-    double x, y, z;
-    double vx, vy, vz;     // velocity for viscosity (walls: mirrored, Adami)
-    double cvx, cvy, cvz;  // velocity for continuity (walls: their own)
-    double pr2;            // p / rho^2
-    double V;              // m / rho
-    double mu;             // viscosity (walls: plasma's)
-    double dev;            // (rho - rho0) for density diffusion; 0 for walls
-    double diffuse;        // 1 for fluid, 0 for walls
-    double m, rho, inv_rho, pad;
+  // Per-particle data that the pair loop reads of its neighbours, packed in one record (144 bytes
+  // in double, 72 in float) so that one neighbour costs one or two cache lines instead of a
+  // dozen scattered loads. Positions are relative to the box's lower corner (float keeps
+  // ~1e-5 dp of resolution over the S2 capillary's 57 um).
+  template <class T>
+  struct alignas(2 * sizeof(T)) Packed {
+    T x, y, z;
+    T vx, vy, vz;     // velocity for viscosity (walls: mirrored, Adami)
+    T cvx, cvy, cvz;  // velocity for continuity (walls: their own)
+    T pr2;            // p / rho^2
+    T V;              // m / rho
+    T mu;             // viscosity (walls: plasma's)
+    T dev;            // (rho - rho0) for density diffusion; 0 for walls
+    T diffuse;        // 1 for fluid, 0 for walls
+    T m, rho, inv_rho, pad;
   };
-  std::vector<Packed> pk_;
+  std::vector<Packed<double>> pk_;
+  std::vector<Packed<float>> pkf_;
   std::vector<std::vector<double>> acc_;  // per-thread accumulators of the pair loop
+  std::vector<std::vector<float>> accf_;
+  template <class T>
+  std::vector<Packed<T>>& packed() {
+    if constexpr (std::is_same_v<T, float>) return pkf_;
+    else return pk_;
+  }
+  template <class T>
+  std::vector<std::vector<T>>& accumulators() {
+    if constexpr (std::is_same_v<T, float>) return accf_;
+    else return acc_;
+  }
   double choose_dt();
 
   sph::ParticleSet& p_;

@@ -7,6 +7,9 @@
 #   make -C pipelines s2-plasma        plasma-only flow in the S2 capillary (paper, dp 0.4)
 #   make -C pipelines s2-plasma-quick  the same at the quick preset (dp 0.5)
 #   make -C pipelines s2-quick         S2, five RBCs, quick preset, until the 1st reaches the narrowest point
+#   make -C pipelines s1-quick         S1, one RBC in shear flow, one run per shear stress (quick preset)
+#   make -C pipelines s1               the same at the paper preset; S1_TAUS="5 10" picks the stresses,
+#                                      S1_STRAIN the strain each run goes to, make -j N runs N at once
 #   make -C pipelines bench    benchmarks
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -23,7 +26,7 @@ FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
 PVSTAMP := $(BUILD)/.deps-paraview-ok
 
-.PHONY: all demo test deps build s0 s0-quick s0-published s2-plasma s2-plasma-quick s2-quick bench clean
+.PHONY: all demo test deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
 
 all: demo
 
@@ -72,6 +75,24 @@ endef
 $(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(CURDIR)/configs/s2_plasma_paper.toml))
 $(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(CURDIR)/configs/s2_plasma_quick.toml))
 $(FLOWSOLVER): | build ;
+
+# ---- S1: one RBC in linear shear flow, one run per shear stress ----
+# Each run writes $(RESULTS)/s1-<preset>/tau_<tau>/ and, when finished, a `done` stamp; a run
+# stopped half-way (Ctrl-C, a killed job) resumes from its checkpoint on the next make.
+S1_TAUS   ?= 0.5 1 2 3 5 10
+S1_STRAIN ?= 3
+# $(1): preset (quick | paper), $(2): membrane file
+define s1_rule
+$(RESULTS)/s1-$(1)/tau_%/done: $(CURDIR)/configs/s1_$(1).toml $(2) $(FLOWSOLVER) $(ROOT)/scripts/flow_run.sh | build
+	$(ROOT)/scripts/flow_run.sh $(FLOWSOLVER) $$(@D) $$< $(2) --set channel.shear_stress=$$* --set run.end_strain=$(S1_STRAIN)
+$(RESULTS)/s1-$(1)/s1.png: $(foreach t,$(S1_TAUS),$(RESULTS)/s1-$(1)/tau_$(t)/done) $(ROOT)/scripts/s1_summary.py
+	$(PYTHON) $(ROOT)/scripts/s1_summary.py $(RESULTS)/s1-$(1)/s1 $(foreach t,$(S1_TAUS),$(RESULTS)/s1-$(1)/tau_$(t))
+endef
+$(eval $(call s1_rule,quick,$(RESULTS)/s0-quick/rbc.h5))
+$(eval $(call s1_rule,paper,$(RESULTS)/s0/rbc.h5))
+.PRECIOUS: $(RESULTS)/s1-quick/tau_%/done $(RESULTS)/s1-paper/tau_%/done
+s1-quick: build $(RESULTS)/s1-quick/s1.png
+s1: build $(RESULTS)/s1-paper/s1.png
 
 # ---- S2: five RBCs through the stenosed capillary ----
 $(RESULTS)/s2-quick/cells.h5: $(CURDIR)/configs/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build

@@ -33,3 +33,8 @@ add_test(NAME paraview_opens_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/pv
 set_tests_properties(paraview_opens_run PROPERTIES LABELS paraview)
 add_test(NAME flowsolver_signal_checkpoint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_signal.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(flowsolver_signal_checkpoint PROPERTIES LABELS cli)
+# S1 shear flow at the quick preset (slow: about 15 minutes on 2 cores).
+add_executable(shear_tests test_shear.cpp)
+target_link_libraries(shear_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
+target_compile_definitions(shear_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(shear_tests PROPERTIES LABELS "cells;slow" DISCOVERY_TIMEOUT 60)

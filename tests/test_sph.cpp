@@ -160,11 +160,22 @@ void run_until(flow::SphSolver& s, double t_end) {
 
 }  // namespace
 
-TEST(PlanePoiseuille, TransientAndSteadyMatchAnalytic) {
+// Every flow validation runs with the pair loop in double and in mixed precision (sph.precision).
+class Precision : public ::testing::TestWithParam<bool> {
+ protected:
+  flow::SphParams with_precision(flow::SphParams p) const {
+    p.mixed_precision = GetParam();
+    return p;
+  }
+};
+INSTANTIATE_TEST_SUITE_P(Arith, Precision, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "mixed" : "double"; });
+
+TEST_P(Precision, PlanePoiseuilleTransientAndSteadyMatchAnalytic) {
   const double H = 5.0, dp = 0.25, nu = 1.0 / 1.025;
   const double umax = 0.01, g = 8 * nu * umax / (H * H);
   auto seed = channel(H, dp, 0.0);
-  flow::SphSolver s(seed.particles, seed.box, params(seed.dp, g, 0.2));
+  flow::SphSolver s(seed.particles, seed.box, with_precision(params(seed.dp, g, 0.2)));
   s.initialize(false);
   auto series = [&](double y, double t) {
     const double yp = y + 0.5 * H;
@@ -190,10 +201,10 @@ TEST(PlanePoiseuille, TransientAndSteadyMatchAnalytic) {
   EXPECT_LT(s.stats().max_density_error, 0.01);
 }
 
-TEST(Couette, LinearProfile) {
+TEST_P(Precision, CouetteLinearProfile) {
   const double H = 5.0, dp = 0.25, nu = 1.0 / 1.025, v = 0.01;
   auto seed = channel(H, dp, v);
-  flow::SphSolver s(seed.particles, seed.box, params(seed.dp, 0.0, 0.2));
+  flow::SphSolver s(seed.particles, seed.box, with_precision(params(seed.dp, 0.0, 0.2)));
   s.initialize(false);
   run_until(s, 1.0 * H * H / nu);
   const auto st = profile(seed.particles, H, seed.dp, [&](double y) { return v * y / (0.5 * H); });
@@ -204,7 +215,7 @@ TEST(Couette, LinearProfile) {
   EXPECT_LE(maxdev, 0.02 * v);
 }
 
-TEST(PeriodicBox, MomentumConservedWithoutWalls) {
+TEST_P(Precision, PeriodicBoxMomentumConservedWithoutWalls) {
   // fluid only, periodic in all directions, random initial velocities
   ParticleSet p;
   const double dp = 0.5;
@@ -224,7 +235,7 @@ TEST(PeriodicBox, MomentumConservedWithoutWalls) {
   box.periodic = {true, true, true};
   auto prm = params(dp, 0.0, 0.5);
   prm.delta = 0.0;
-  flow::SphSolver s(p, box, prm);
+  flow::SphSolver s(p, box, with_precision(prm));
   auto momentum = [&] {
     std::array<double, 3> P{0, 0, 0};
     for (size_t i = 0; i < p.size(); ++i) {
@@ -240,5 +251,8 @@ TEST(PeriodicBox, MomentumConservedWithoutWalls) {
   s.initialize(false);
   for (int n = 0; n < 200; ++n) s.step();
   const auto P1 = momentum();
-  for (int a = 0; a < 3; ++a) EXPECT_NEAR(P1[a], P0[a], 1e-12 * scale) << "axis " << a;
+  // each pair's force and reaction come from the same terms: exact to the rounding of the
+  // arithmetic (double 1e-16, float 1e-7 per step)
+  const double tol = GetParam() ? 1e-5 : 1e-12;
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(P1[a], P0[a], tol * scale) << "axis " << a;
 }
