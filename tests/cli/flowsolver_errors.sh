@@ -19,6 +19,8 @@ expect_error too_long "outside the capillary 0 .. 57.2 um" --set capillary.narro
 expect_error too_coarse "at least 5 are required" --set capillary.constriction_diameter=2.8 --set capillary.corner_radius=7.2 --set sph.dp=0.8
 expect_error bad_choice "expected one of: capillary, channel, surface" --set geometry.type=pipe
 expect_error no_surface "surface file not found" --set geometry.type=surface --set surface.file="$work/none.stl"
+expect_error shear_and_speed "set one of them, not both" --set geometry.type=channel --set channel.shear_stress=5 --set channel.plate_velocity=0.01
+expect_error strain_without_shear "key 'run.end_strain': needs geometry.type = \"channel\" with moving plates" --set run.end_strain=3
 echo "not hdf5" >"$work/bad.h5"
 out=$("$fs" --resume "$work/bad.h5" 2>&1 >/dev/null); rc=$?
 if [[ $rc -eq 2 && "$out" == *"not an HDF5 file"* ]]; then echo "ok   bad_checkpoint: $out"
