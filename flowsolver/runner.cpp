@@ -85,6 +85,9 @@ Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
   dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(dir_);
   scene_ = build_scene(cfg, true, particles_, log_);
+  // the resolved scene (every key, overrides applied): `flowsolver scene.toml` reruns it
+  io::write_text_file((fs::path(dir_) / "scene.toml").string(),
+                      "# resolved scene of this run; " + version_string() + "\n" + cfg.to_toml());
   {
     size_t wall = 0;
     for (size_t i = 0; i < particles_.size(); ++i) wall += particles_.is_wall(i);
