@@ -225,7 +225,7 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
     L[a] = box_.periodic[a] ? static_cast<T>(box_.length(a)) : T(0);
     hL[a] = box_.periodic[a] ? static_cast<T>(0.5 * box_.length(a)) : std::numeric_limits<T>::max();
   }
-  const Packed<T>* pk = packed<T>().data();
+  const Packed<T>* __restrict pk = packed<T>().data();
   auto& accs = accumulators<T>();
   const int nt = omp_get_max_threads();
   accs.resize(static_cast<size_t>(nt));
@@ -233,23 +233,31 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
   {
     auto& acc = accs[static_cast<size_t>(omp_get_thread_num())];
     acc.assign(4 * n, T(0));  // interleaved (ax, ay, az, drho) per particle
-    T* A = acc.data();
+    T* __restrict A = acc.data();
+    std::vector<T> R;  // reactions of one particle's fluid pairs
 #pragma omp for schedule(static, 1024)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
-      const Packed<T>& a = pk[i];
+      // particle i's fields as locals: the compiler cannot prove that the scattered reactions
+      // do not overwrite them, and reloading them every pair stops the vectoriser
+      const Packed<T> a = pk[i];
       const T rhoi = a.rho, inv_rhoi = a.inv_rho;
       T ax = 0, ay = 0, az = 0, dr = 0;
       const auto nb = list_.of(i);
       const std::uint32_t* J = nb.data();
       const int cnt = static_cast<int>(nb.size());
       const int nf = static_cast<int>(list_.split(i));  // fluid partners first, then walls
-      // Fluid partners. Every j appears once in a list, so the scattered reactions of one
-      // particle's pairs never collide: the loop is vectorised (gathers / scatters).
+      // Fluid partners, in two passes: the pair terms in a loop the compiler vectorises (it
+      // does not vectorise an indexed read-modify-write), the reactions stored in a contiguous
+      // per-thread buffer; then the reactions scattered to the partners.
+      if (static_cast<int>(R.size()) < 4 * nf) R.resize(4 * static_cast<size_t>(nf));
+      T* __restrict Rx = R.data();
+      T* __restrict Ry = Rx + nf;
+      T* __restrict Rz = Ry + nf;
+      T* __restrict Rd = Rz + nf;
 #pragma omp simd reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
-        const std::uint32_t j = J[k];
-        const Packed<T>& b = pk[j];
+        const Packed<T>& b = pk[J[k]];
         T dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
         if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
         if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
@@ -269,11 +277,17 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
         ay += b.m * fp * dy + vi * fv * vy;
         az += b.m * fp * dz + vi * fv * vz;
         dr += Vj * (rhoi * cont - ddev);
-        T* Aj = A + 4 * static_cast<size_t>(j);  // the reaction
-        Aj[0] -= a.m * fp * dx + vj * fv * vx;
-        Aj[1] -= a.m * fp * dy + vj * fv * vy;
-        Aj[2] -= a.m * fp * dz + vj * fv * vz;
-        Aj[3] += a.V * (b.rho * cont + ddev);
+        Rx[k] = a.m * fp * dx + vj * fv * vx;
+        Ry[k] = a.m * fp * dy + vj * fv * vy;
+        Rz[k] = a.m * fp * dz + vj * fv * vz;
+        Rd[k] = a.V * (b.rho * cont + ddev);
+      }
+      for (int k = 0; k < nf; ++k) {
+        T* Aj = A + 4 * static_cast<size_t>(J[k]);
+        Aj[0] -= Rx[k];
+        Aj[1] -= Ry[k];
+        Aj[2] -= Rz[k];
+        Aj[3] += Rd[k];
       }
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.

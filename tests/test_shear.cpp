@@ -63,9 +63,11 @@ TEST(ShearChannel, ShearStressSetsPlateSpeedAndStrainSetsEndTime) {
 // SCENARIOS.md S1 at the quick preset: after the same strain (shear rate x time = 3), the cell
 // at the higher of two shear stresses is more deformed (larger DI = extent along the flow over
 // extent along the velocity gradient) than at the lower. The margin is taken from the paper
-// preset run of the same scene (README, "S1"): there DI(10 Pa) - DI(5 Pa) = kPaperGap.
+// preset (dp 0.4 um, 954 nodes) run of the same scene and strain (README, "S1"): there
+// DI(5 Pa) = 2.905 and DI(10 Pa) = 2.971, a gap of 0.066; the quick preset must show at least
+// half of it (it gave 0.085 when the margin was set).
 TEST(ShearFlow, S1QuickHigherStressDeformsMore) {
-  constexpr double kPaperGap = 0.0;  // set from the paper-preset run
+  constexpr double kPaperGap = 2.971 - 2.905;
   constexpr double kMargin = 0.5 * kPaperGap;
   omp_set_num_threads(2);
   struct Result { double DI, area, volume, strain; long wrong_side; };
