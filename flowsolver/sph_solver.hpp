@@ -3,8 +3,9 @@
 // diffusion, per-species linear equation of state, the momentum equation of MODEL.md with
 // Morris viscosity, Adami generalised wall boundary, velocity-Verlet (kick-drift-kick)
 // integration with CFL, viscous and force time-step limits, Verlet neighbour lists with a
-// skin, particles re-sorted by cell at every list rebuild. OpenMP over particles; every sum
-// is a gather in a fixed order, so results do not depend on the thread count.
+// skin, particles re-sorted by cell at every list rebuild. OpenMP over particles with static
+// schedules and per-thread accumulators summed in thread order: results are reproducible
+// (bit for bit) for a given thread count, and differ only by rounding between counts.
 #include <array>
 #include <functional>
 #include <type_traits>
