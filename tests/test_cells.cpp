@@ -12,6 +12,7 @@
 #include "rbc/measures.hpp"
 #include "rbc/membrane_file.hpp"
 #include "rest_shape.hpp"
+#include "cells_support.hpp"
 #include "runner.hpp"
 
 using namespace rbc;
@@ -19,23 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmpdir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("rbc_cells_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
-
-// A 600-node rest shape (quick preset), made as shapegen makes it.
-const std::string& membrane_file() {
-  static const std::string path = [] {
-    const MembraneFileData d = shapegen::default_rest_shape(600);
-    const std::string p = tmpdir("membrane") + "/rbc600.h5";
-    write_membrane_file(p, d);
-    return p;
-  }();
-  return path;
-}
+std::string tmpdir(const std::string& name) { return test::fresh_dir("rbc_cells_", name); }
+const std::string& membrane_file() { return test::quick_membrane_file(); }
 
 config::Config scene(std::vector<std::string> over) { return config::Config::load(flow::schema(), "", over); }
 

@@ -11,6 +11,7 @@
 #include "rbc/membrane_file.hpp"
 #include "rbc/units.hpp"
 #include "rest_shape.hpp"
+#include "cells_support.hpp"
 #include "runner.hpp"
 
 using namespace rbc;
@@ -18,22 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmpdir(const std::string& name) {
-  const auto d = fs::temp_directory_path() / ("rbc_shear_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
-
-// The quick preset's membrane: 600 nodes, as `make s0-quick` makes it.
-const std::string& membrane_file() {
-  static const std::string path = [] {
-    const std::string p = tmpdir("membrane") + "/rbc600.h5";
-    write_membrane_file(p, shapegen::default_rest_shape(600));
-    return p;
-  }();
-  return path;
-}
+std::string tmpdir(const std::string& name) { return test::fresh_dir("rbc_shear_", name); }
+const std::string& membrane_file() { return test::quick_membrane_file(); }
 
 const std::string kQuickScene = std::string(RBC_SOURCE_DIR) + "/pipelines/configs/s1_quick.toml";
 
