@@ -180,11 +180,10 @@ void SphSolver::pack() {
     q.V = static_cast<T>(p_.m[i] / p_.rho[i]);
     q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
     q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
-    q.diffuse = wall ? T(0) : T(1);
     q.m = static_cast<T>(p_.m[i]);
     q.rho = static_cast<T>(p_.rho[i]);
     q.inv_rho = static_cast<T>(1.0 / p_.rho[i]);
-    q.pad = 0;
+    q.pad[0] = q.pad[1] = 0;
   }
 }
 

@@ -95,8 +95,7 @@ class SphSolver {
     T V;              // m / rho
     T mu;             // viscosity (walls: plasma's)
     T dev;            // (rho - rho0) for density diffusion; 0 for walls
-    T diffuse;        // 1 for fluid, 0 for walls
-    T m, rho, inv_rho, pad;
+    T m, rho, inv_rho, pad[2];  // pad: a whole number of 16-byte units
   };
   std::vector<Packed<double>> pk_;
   std::vector<Packed<float>> pkf_;
