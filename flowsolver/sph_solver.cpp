@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -10,6 +12,7 @@
 namespace rbc::flow {
 
 using sph::Species;
+
 
 SphSolver::SphSolver(sph::ParticleSet& p, const sph::Box& box, const SphParams& prm)
     : p_(p), box_(box), prm_(prm), kernel_(prm.kernel, prm.h), list_(2.0 * prm.h, prm.skin * prm.h) {}
@@ -24,6 +27,7 @@ void SphSolver::initialize(bool from_reference) {
     query_.assign(p_.size(), 1);
     list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
     list_.partition(p_.species_is_wall());
+    pad_lists();
   } else {
     rebuild(true);
     compute_forces();
@@ -48,6 +52,7 @@ void SphSolver::rebuild(bool sort) {
   query_.assign(p_.size(), 1);
   list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
   list_.partition(p_.species_is_wall());
+  pad_lists();
   ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
 }
 
@@ -88,55 +93,273 @@ double SphSolver::step() {
   return dt;
 }
 
+namespace {
+
+// The Wendland C2 kernel for the pair loops, branch-free (0 outside the support): W and
+// W'(r)/r as functions of r^2.
+template <class T>
+struct WendlandKern {
+  T inv_h, c, w0;
+  explicit WendlandKern(const sph::Kernel& k)
+      : inv_h(T(1.0 / k.h())), c(T(k.grad_factor(0.0))), w0(T(k.W(0.0))) {}
+  T grad(T r2) const {
+    const T t = std::max(T(0), T(1) - T(0.5) * std::sqrt(r2) * inv_h);
+    return c * t * t * t;
+  }
+  T W(T r2) const {
+    const T q = std::sqrt(r2) * inv_h, t = std::max(T(0), T(1) - T(0.5) * q), t2 = t * t;
+    return w0 * t2 * t2 * (T(2) * q + T(1));
+  }
+};
+
+template <class T>
+struct GenericKern {
+  const sph::Kernel* k;
+  T grad(T r2) const { return static_cast<T>(k->grad_factor(std::sqrt(double(r2)))); }
+  T W(T r2) const { return static_cast<T>(k->W(std::sqrt(double(r2)))); }
+};
+
+// Minimum image along a periodic axis (P), branch-free.
+template <bool P, class T>
+inline T wrap(T d, T L, T hL) {
+  if constexpr (P) d -= (d > hL) * L - (d < -hL) * L;
+  return d;
+}
+
+// a[0..3] -= b[0..3] as one short vector (GCC and Clang vector extension; a plain loop of
+// four is left scalar by GCC 12)
+template <class T>
+inline void sub4(T* __restrict a, const T* __restrict b) {
+  typedef T V4 __attribute__((vector_size(4 * sizeof(T))));
+  V4 va, vb;
+  std::memcpy(&va, a, sizeof va);
+  std::memcpy(&vb, b, sizeof vb);
+  va -= vb;
+  std::memcpy(a, &va, sizeof va);
+}
+
+// The 8 x 8 transposition of r (r[k][f] -> r[f][k]) in three rounds of shuffles.
+template <class V>
+inline void transpose8(V* r) {
+  V t[8], u[8];
+  for (int k = 0; k < 8; k += 2) {
+    t[k] = __builtin_shufflevector(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    t[k + 1] = __builtin_shufflevector(r[k], r[k + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  for (int k = 0; k < 8; k += 4)
+    for (int o = 0; o < 2; ++o) {
+      u[k + o] = __builtin_shufflevector(t[k + o], t[k + o + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+      u[k + o + 2] = __builtin_shufflevector(t[k + o], t[k + o + 2], 2, 3, 10, 11, 6, 7, 14, 15);
+    }
+  for (int o = 0; o < 4; ++o) {
+    r[o] = __builtin_shufflevector(u[o], u[o + 4], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[o + 4] = __builtin_shufflevector(u[o], u[o + 4], 4, 5, 6, 7, 12, 13, 14, 15);
+  }
+}
+
+// The field columns of partner records copied by gather_columns (fields in record order).
+template <class T>
+struct Columns {
+  const T *x, *y, *z, *vx, *vy, *vz, *cvx, *cvy, *cvz, *pr2, *V, *mu, *dev, *m, *rho, *inv_rho;
+  Columns(const T* b, int cnt)
+      : x(b), y(b + cnt), z(b + 2 * cnt), vx(b + 3 * cnt), vy(b + 4 * cnt), vz(b + 5 * cnt), cvx(b + 6 * cnt),
+        cvy(b + 7 * cnt), cvz(b + 8 * cnt), pr2(b + 9 * cnt), V(b + 10 * cnt), mu(b + 11 * cnt), dev(b + 12 * cnt),
+        m(b + 13 * cnt), rho(b + 14 * cnt), inv_rho(b + 15 * cnt) {}
+};
+
+}  // namespace
+
+// Copies the records of the partners J[0, cnt) (cnt a whole number of blocks) field by field:
+// out[f * cnt + k] is field f of partner k. Whole records are loaded as vectors and transposed
+// in registers, so the vectorised pair loops that follow read their partners' fields with
+// contiguous loads (the compiler would otherwise assemble every field of every partner from
+// one scalar load each).
+template <class T>
+void SphSolver::gather_columns(const Packed<T>* __restrict pk, const std::uint32_t* __restrict J, int cnt,
+                               T* __restrict out) {
+  using P = Packed<T>;
+  static_assert(sizeof(P) == 2 * kBlock * sizeof(T));
+  // the field order Columns assumes
+  static_assert(offsetof(P, x) == 0 && offsetof(P, y) == sizeof(T) && offsetof(P, z) == 2 * sizeof(T) &&
+                offsetof(P, vx) == 3 * sizeof(T) && offsetof(P, vy) == 4 * sizeof(T) &&
+                offsetof(P, vz) == 5 * sizeof(T) && offsetof(P, cvx) == 6 * sizeof(T) &&
+                offsetof(P, cvy) == 7 * sizeof(T) && offsetof(P, cvz) == 8 * sizeof(T) &&
+                offsetof(P, pr2) == 9 * sizeof(T) && offsetof(P, V) == 10 * sizeof(T) &&
+                offsetof(P, mu) == 11 * sizeof(T) && offsetof(P, dev) == 12 * sizeof(T) &&
+                offsetof(P, m) == 13 * sizeof(T) && offsetof(P, rho) == 14 * sizeof(T) &&
+                offsetof(P, inv_rho) == 15 * sizeof(T));
+  typedef T V __attribute__((vector_size(kBlock * sizeof(T))));
+  for (int k = 0; k < cnt; k += kBlock)
+    for (int half = 0; half < 2; ++half) {
+      V r[kBlock];
+      for (int l = 0; l < kBlock; ++l)
+        std::memcpy(&r[l], reinterpret_cast<const char*>(pk + J[k + l]) + half * sizeof(V), sizeof(V));
+      transpose8(r);
+      for (int f = 0; f < kBlock; ++f) std::memcpy(out + (half * kBlock + f) * cnt + k, &r[f], sizeof(V));
+    }
+}
+
 void SphSolver::compute_forces() {
   if (external_forces) external_forces(p_);
+  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
+  if (prm_.mixed_precision) {
+    if (wendland) interactions<float>(WendlandKern<float>(kernel_));
+    else interactions<float>(GenericKern<float>{&kernel_});
+  } else {
+    if (wendland) interactions<double>(WendlandKern<double>(kernel_));
+    else interactions<double>(GenericKern<double>{&kernel_});
+  }
+}
+
+template <class T, class Kern>
+void SphSolver::interactions(const Kern& kern) {
+  const auto& P = box_.periodic;
+  const int mask = P[0] | (P[1] << 1) | (P[2] << 2);
+  switch (mask) {
+    case 0: return interactions_with<T, Kern, false, false, false>(kern);
+    case 1: return interactions_with<T, Kern, true, false, false>(kern);
+    case 5: return interactions_with<T, Kern, true, false, true>(kern);
+    case 7: return interactions_with<T, Kern, true, true, true>(kern);
+    default: return interactions_with<T, Kern, true, true, true>(kern);  // correct for any mask
+  }
+}
+
+// The pair interactions of one step: the fluid records first (pressures from the equation of
+// state), then the wall particles' boundary values from them, then the wall records, then
+// the pair loop.
+template <class T, class Kern, bool PX, bool PY, bool PZ>
+void SphSolver::interactions_with(const Kern& kern) {
+  pack<T>(false);
+  wall_boundary_with<T, Kern, PX, PY, PZ>(kern);
+  pack<T>(true);
+  fluid_rates_with<T, Kern, PX, PY, PZ>(kern);
+}
+
+template <class T>
+void SphSolver::periods(T* L, T* hL) const {
+  for (int a = 0; a < 3; ++a) {
+    L[a] = box_.periodic[a] ? static_cast<T>(box_.length(a)) : T(0);
+    hL[a] = box_.periodic[a] ? static_cast<T>(0.5 * box_.length(a)) : std::numeric_limits<T>::max();
+  }
+}
+
+void SphSolver::pad_lists() {
   const size_t n = p_.size();
+  const std::uint32_t W = kBlock;
+  const auto ghost = static_cast<std::uint32_t>(n);
+  const auto up = [W](size_t c) { return (c + W - 1) / W * W; };
+  poff_.assign(n + 1, 0);
+  pnf_.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    // a wall's list holds fluid particles only: it is all one group
+    const size_t nf = p_.is_wall(i) ? list_.of(i).size() : list_.split(i), nw = list_.of(i).size() - nf;
+    pnf_[i] = static_cast<std::uint32_t>(up(nf));
+    poff_[i + 1] = poff_[i] + up(nf) + up(nw);
+  }
+  pidx_.resize(poff_[n]);
+  if (getenv("RBC_LISTSTATS")) {
+    size_t fw = 0, fwp = 0, ff = 0, ffp = 0, fl = 0, fn = 0, wn = 0, w0 = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const size_t len = list_.of(i).size(), pl = poff_[i + 1] - poff_[i];
+      if (p_.is_wall(i)) { fw += len; fwp += pl; ++wn; w0 += len == 0; }
+      else { ff += list_.split(i); ffp += pnf_[i]; fl += len - list_.split(i); ++fn; }
+    }
+    fprintf(stderr, "walls %zu: mean %.1f padded %.1f empty %zu; fluid %zu: ff %.1f padded %.1f, fw %.1f\n", wn, double(fw)/wn, double(fwp)/wn, w0, fn, double(ff)/fn, double(ffp)/fn, double(fl)/fn);
+  }
+#pragma omp parallel for schedule(static, 1024)
+  for (size_t i = 0; i < n; ++i) {
+    const auto nb = list_.of(i);
+    const size_t nf = p_.is_wall(i) ? nb.size() : list_.split(i);
+    std::uint32_t* out = pidx_.data() + poff_[i];
+    std::uint32_t* wall = out + pnf_[i];
+    std::uint32_t* end = pidx_.data() + poff_[i + 1];
+    std::copy(nb.begin(), nb.begin() + static_cast<std::ptrdiff_t>(nf), out);
+    std::fill(out + nf, wall, ghost);
+    std::copy(nb.begin() + static_cast<std::ptrdiff_t>(nf), nb.end(), wall);
+    std::fill(wall + (nb.size() - nf), end, ghost);
+  }
+}
+
+// Packs the records of the fluid particles (walls = false; their pressures from the equation
+// of state on the way) or of the wall particles (walls = true, after the wall boundary).
+template <class T>
+void SphSolver::pack(bool walls) {
+  const size_t n = p_.size();
+  auto& pk = packed<T>();
+  if (!walls) {
+    pk.resize(n + 1);
+    // the ghost partner of the padded lists: beyond every support, all fields 0
+    pk[n] = Packed<T>{};
+    pk[n].x = pk[n].y = pk[n].z = T(-1e4);
+  }
+  const double mu_wall = prm_.species[static_cast<int>(Species::plasma)].mu;
+  const double x0 = box_.lo[0], y0 = box_.lo[1], z0 = box_.lo[2];
 #pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i)
-    if (!p_.is_wall(i)) p_.p[i] = pressure_of(p_.rho[i], p_.species[i]);
-  wall_boundary();
-  fluid_rates();
+  for (size_t i = 0; i < n; ++i) {
+    const bool wall = p_.is_wall(i);
+    if (wall != walls) continue;
+    const auto& sp = prm_.species[p_.species[i]];
+    if (!wall) p_.p[i] = pressure_of(p_.rho[i], p_.species[i]);
+    Packed<T>& q = pk[i];
+    q.x = static_cast<T>(p_.x[i] - x0);
+    q.y = static_cast<T>(p_.y[i] - y0);
+    q.z = static_cast<T>(p_.z[i] - z0);
+    q.vx = static_cast<T>(p_.vx[i]);
+    q.vy = static_cast<T>(p_.vy[i]);
+    q.vz = static_cast<T>(p_.vz[i]);
+    q.cvx = static_cast<T>(wall ? p_.wvx[i] : sp.g[0]);
+    q.cvy = static_cast<T>(wall ? p_.wvy[i] : sp.g[1]);
+    q.cvz = static_cast<T>(wall ? p_.wvz[i] : sp.g[2]);
+    q.pr2 = static_cast<T>(p_.p[i] / (p_.rho[i] * p_.rho[i]));
+    q.V = static_cast<T>(p_.m[i] / p_.rho[i]);
+    q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
+    q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
+    q.m = static_cast<T>(p_.m[i]);
+    q.rho = static_cast<T>(p_.rho[i]);
+    q.inv_rho = static_cast<T>(1.0 / p_.rho[i]);
+  }
 }
 
 // Adami, Hu & Adams (2012): wall pressure from the fluid around it (with the body force's
 // hydrostatic part), wall density from the equation of state, and the velocity mirrored so
-// that the no-slip condition holds on the wall for the viscous term.
-void SphSolver::wall_boundary() {
+// that the no-slip condition holds on the wall for the viscous term. Reads the fluid records
+// (a wall's padded list holds fluid particles only).
+template <class T, class Kern, bool PX, bool PY, bool PZ>
+void SphSolver::wall_boundary_with(const Kern& kern) {
   const size_t n = p_.size();
   const double c2 = prm_.c * prm_.c;
-  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
-  const double inv_h = 1.0 / prm_.h, w0 = kernel_.W(0.0);
-  double L[3], hL[3];
-  for (int a = 0; a < 3; ++a) {
-    L[a] = box_.periodic[a] ? box_.length(a) : 0.0;
-    hL[a] = box_.periodic[a] ? 0.5 * box_.length(a) : 1e300;
-  }
-#pragma omp parallel for schedule(dynamic, 512)
+  T L[3], hL[3];
+  periods(L, hL);
+  const Packed<T>* __restrict pk = packed<T>().data();
+  const double x0 = box_.lo[0], y0 = box_.lo[1], z0 = box_.lo[2];
+#pragma omp parallel
+  {
+  std::vector<T> B;  // the partners' fields, by column
+#pragma omp for schedule(dynamic, 512)
   for (size_t w = 0; w < n; ++w) {
     if (!p_.is_wall(w)) continue;
-    double sw = 0, sp = 0, srho0 = 0, svx = 0, svy = 0, svz = 0;
-    for (std::uint32_t f : list_.of(w)) {  // wall lists hold fluid particles only
-      double dx = p_.x[w] - p_.x[f], dy = p_.y[w] - p_.y[f], dz = p_.z[w] - p_.z[f];
-      dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
-      dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
-      dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      double W;
-      if (wendland) {  // branch-free Wendland C2, 0 beyond the support
-        const double q = r * inv_h, t = std::max(0.0, 1.0 - 0.5 * q), t2 = t * t;
-        W = w0 * t2 * t2 * (2.0 * q + 1.0);
-      } else {
-        W = kernel_.W(r);
-      }
-      const auto& sp_f = prm_.species[p_.species[f]];
-      // walls do not accelerate (fixed or moving at constant velocity)
-      const double gdotr = sp_f.g[0] * dx + sp_f.g[1] * dy + sp_f.g[2] * dz;
+    const T xw = static_cast<T>(p_.x[w] - x0), yw = static_cast<T>(p_.y[w] - y0), zw = static_cast<T>(p_.z[w] - z0);
+    const std::uint32_t* J = pidx_.data() + poff_[w];
+    const int cnt = static_cast<int>(poff_[w + 1] - poff_[w]);
+    if (B.size() < 16 * static_cast<size_t>(cnt)) B.resize(16 * static_cast<size_t>(cnt));
+    gather_columns(pk, J, cnt, B.data());
+    const Columns<T> b(B.data(), cnt);
+    T sw = 0, sp = 0, srho0 = 0, svx = 0, svy = 0, svz = 0;
+#pragma omp simd reduction(+ : sw, sp, srho0, svx, svy, svz)
+    for (int k = 0; k < cnt; ++k) {
+      const T dx = wrap<PX>(xw - b.x[k], L[0], hL[0]), dy = wrap<PY>(yw - b.y[k], L[1], hL[1]),
+              dz = wrap<PZ>(zw - b.z[k], L[2], hL[2]);
+      const T W = kern.W(dx * dx + dy * dy + dz * dz);
+      // walls do not accelerate (fixed or moving at constant velocity); a fluid record
+      // carries its species' body acceleration in cv
+      const T gdotr = b.cvx[k] * dx + b.cvy[k] * dy + b.cvz[k] * dz;
+      const T pf = b.pr2[k] * b.rho[k] * b.rho[k];
       sw += W;
-      sp += (p_.p[f] + p_.rho[f] * gdotr) * W;
-      srho0 += sp_f.rho0 * W;
-      svx += p_.vx[f] * W;
-      svy += p_.vy[f] * W;
-      svz += p_.vz[f] * W;
+      sp += (pf + b.rho[k] * gdotr) * W;
+      srho0 += (b.rho[k] - b.dev[k]) * W;
+      svx += b.vx[k] * W;
+      svy += b.vy[k] * W;
+      svz += b.vz[k] * W;
     }
     if (sw > 0) {
       p_.p[w] = sp / sw;
@@ -153,60 +376,8 @@ void SphSolver::wall_boundary() {
       p_.vz[w] = p_.wvz[w];
     }
   }
-}
-
-template <class T>
-void SphSolver::pack() {
-  const size_t n = p_.size();
-  auto& pk = packed<T>();
-  pk.resize(n);
-  const double mu_wall = prm_.species[static_cast<int>(Species::plasma)].mu;
-  const double x0 = box_.lo[0], y0 = box_.lo[1], z0 = box_.lo[2];
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    const bool wall = p_.is_wall(i);
-    const auto& sp = prm_.species[p_.species[i]];
-    Packed<T>& q = pk[i];
-    q.x = static_cast<T>(p_.x[i] - x0);
-    q.y = static_cast<T>(p_.y[i] - y0);
-    q.z = static_cast<T>(p_.z[i] - z0);
-    q.vx = static_cast<T>(p_.vx[i]);
-    q.vy = static_cast<T>(p_.vy[i]);
-    q.vz = static_cast<T>(p_.vz[i]);
-    q.cvx = static_cast<T>(wall ? p_.wvx[i] : p_.vx[i]);
-    q.cvy = static_cast<T>(wall ? p_.wvy[i] : p_.vy[i]);
-    q.cvz = static_cast<T>(wall ? p_.wvz[i] : p_.vz[i]);
-    q.pr2 = static_cast<T>(p_.p[i] / (p_.rho[i] * p_.rho[i]));
-    q.V = static_cast<T>(p_.m[i] / p_.rho[i]);
-    q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
-    q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
-    q.m = static_cast<T>(p_.m[i]);
-    q.rho = static_cast<T>(p_.rho[i]);
-    q.inv_rho = static_cast<T>(1.0 / p_.rho[i]);
-    q.pad[0] = q.pad[1] = 0;
   }
 }
-
-namespace {
-
-// W'(r)/r of the Wendland C2 kernel, branch-free (0 outside the support) for the pair loop.
-template <class T>
-struct WendlandGrad {
-  T inv_h, c;
-  explicit WendlandGrad(const sph::Kernel& k) : inv_h(T(1.0 / k.h())), c(T(k.grad_factor(0.0))) {}
-  T operator()(T r2) const {
-    const T t = std::max(T(0), T(1) - T(0.5) * std::sqrt(r2) * inv_h);
-    return c * t * t * t;
-  }
-};
-
-template <class T>
-struct GenericGrad {
-  const sph::Kernel* k;
-  T operator()(T r2) const { return static_cast<T>(k->grad_factor(std::sqrt(double(r2)))); }
-};
-
-}  // namespace
 
 // Pair loop over half lists: each fluid-fluid pair is computed once and applied to both
 // particles (antisymmetric momentum exchange, so momentum is conserved to round-off); each
@@ -215,15 +386,13 @@ struct GenericGrad {
 // count (and bit-for-bit between runs on one thread).
 // The periodic axes are template parameters: the minimum-image correction costs nothing on
 // the other axes.
-template <class T, class Grad, bool PX, bool PY, bool PZ>
-void SphSolver::fluid_rates_with(const Grad& grad) {
+template <class T, class Kern, bool PX, bool PY, bool PZ>
+void SphSolver::fluid_rates_with(const Kern& kern) {
+  constexpr size_t kPrefetch = 2;  // measured: 2 particles ahead +7 %, 6 ahead +3 %
   const size_t n = p_.size();
   const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
   T L[3], hL[3];
-  for (int a = 0; a < 3; ++a) {
-    L[a] = box_.periodic[a] ? static_cast<T>(box_.length(a)) : T(0);
-    hL[a] = box_.periodic[a] ? static_cast<T>(0.5 * box_.length(a)) : std::numeric_limits<T>::max();
-  }
+  periods(L, hL);
   const Packed<T>* __restrict pk = packed<T>().data();
   auto& accs = accumulators<T>();
   const int nt = omp_get_max_threads();
@@ -231,9 +400,10 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
 #pragma omp parallel num_threads(nt)
   {
     auto& acc = accs[static_cast<size_t>(omp_get_thread_num())];
-    acc.assign(4 * n, T(0));  // interleaved (ax, ay, az, drho) per particle
+    acc.assign(4 * (n + 1), T(0));  // interleaved (ax, ay, az, drho) per particle, + the ghost
     T* __restrict A = acc.data();
     std::vector<T> R;  // reactions of one particle's fluid pairs
+    std::vector<T> B;  // the partners' fields, by column
 #pragma omp for schedule(static, 1024)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
@@ -242,71 +412,75 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
       const Packed<T> a = pk[i];
       const T rhoi = a.rho, inv_rhoi = a.inv_rho;
       T ax = 0, ay = 0, az = 0, dr = 0;
-      const auto nb = list_.of(i);
-      const std::uint32_t* J = nb.data();
-      const int cnt = static_cast<int>(nb.size());
-      const int nf = static_cast<int>(list_.split(i));  // fluid partners first, then walls
+      // padded list: fluid partners, then walls, each a whole number of SIMD vectors
+      const std::uint32_t* J = pidx_.data() + poff_[i];
+      const int cnt = static_cast<int>(poff_[i + 1] - poff_[i]);
+      const int nf = static_cast<int>(pnf_[i]);
       // Fluid partners, in two passes: the pair terms in a loop the compiler vectorises (it
       // does not vectorise an indexed read-modify-write), the reactions stored in a contiguous
-      // per-thread buffer; then the reactions scattered to the partners.
+      // per-thread buffer, interleaved as the accumulators are (ax, ay, az, -drho); then the
+      // reactions subtracted from the partners' accumulators, one short vector per pair.
       if (static_cast<int>(R.size()) < 4 * nf) R.resize(4 * static_cast<size_t>(nf));
-      T* __restrict Rx = R.data();
-      T* __restrict Ry = Rx + nf;
-      T* __restrict Rz = Ry + nf;
-      T* __restrict Rd = Rz + nf;
+      if (B.size() < 16 * static_cast<size_t>(cnt)) B.resize(16 * static_cast<size_t>(cnt));
+      T* __restrict Rk = R.data();
+      if (i + kPrefetch < n) {  // the partner records of a particle ahead (its list is in cache order)
+        const std::uint32_t* Jp = pidx_.data() + poff_[i + kPrefetch];
+        const std::uint32_t* Je = pidx_.data() + poff_[i + kPrefetch + 1];
+        for (; Jp < Je; ++Jp) {
+          __builtin_prefetch(pk + *Jp);
+          __builtin_prefetch(reinterpret_cast<const char*>(pk + *Jp) + 64);
+        }
+      }
+      gather_columns(pk, J, nf, B.data());
+      {
+      const Columns<T> b(B.data(), nf);
 #pragma omp simd reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
-        const Packed<T>& b = pk[J[k]];
-        T dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-        if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
-        if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
-        if constexpr (PZ) dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
+        const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
+                dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
         const T r2 = dx * dx + dy * dy + dz * dz;
-        const T F = grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
+        const T F = kern.grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
         // (no early exit beyond the support: a branch costs more than the arithmetic)
-        const T fp = -(a.pr2 + b.pr2) * F;  // pressure, times m_j (on i) or m_i (on j)
+        const T fp = -(a.pr2 + b.pr2[k]) * F;  // pressure, times m_j (on i) or m_i (on j)
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
-        const T fv = (a.mu + b.mu) * F;
-        const T vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
+        const T fv = (a.mu + b.mu[k]) * F;
+        const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * (vx * dx + vy * dy + vz * dz);
-        const T ddev = diff * (b.dev - a.dev) * F;
-        const T Vj = b.m * b.inv_rho, vi = Vj * inv_rhoi, vj = a.V * b.inv_rho;
-        ax += b.m * fp * dx + vi * fv * vx;
-        ay += b.m * fp * dy + vi * fv * vy;
-        az += b.m * fp * dz + vi * fv * vz;
+        const T ddev = diff * (b.dev[k] - a.dev) * F;
+        const T Vj = b.m[k] * b.inv_rho[k], vi = Vj * inv_rhoi, vj = a.V * b.inv_rho[k];
+        ax += b.m[k] * fp * dx + vi * fv * vx;
+        ay += b.m[k] * fp * dy + vi * fv * vy;
+        az += b.m[k] * fp * dz + vi * fv * vz;
         dr += Vj * (rhoi * cont - ddev);
-        Rx[k] = a.m * fp * dx + vj * fv * vx;
-        Ry[k] = a.m * fp * dy + vj * fv * vy;
-        Rz[k] = a.m * fp * dz + vj * fv * vz;
-        Rd[k] = a.V * (b.rho * cont + ddev);
+        Rk[4 * k + 0] = a.m * fp * dx + vj * fv * vx;
+        Rk[4 * k + 1] = a.m * fp * dy + vj * fv * vy;
+        Rk[4 * k + 2] = a.m * fp * dz + vj * fv * vz;
+        Rk[4 * k + 3] = -a.V * (b.rho[k] * cont + ddev);
       }
-      for (int k = 0; k < nf; ++k) {
-        T* Aj = A + 4 * static_cast<size_t>(J[k]);
-        Aj[0] -= Rx[k];
-        Aj[1] -= Ry[k];
-        Aj[2] -= Rz[k];
-        Aj[3] += Rd[k];
       }
+      for (int k = 0; k < nf; ++k) sub4(A + 4 * static_cast<size_t>(J[k]), Rk + 4 * k);
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.
+      const int nw = cnt - nf;
+      gather_columns(pk, J + nf, nw, B.data());
+      {
+      const Columns<T> b(B.data(), nw);
 #pragma omp simd reduction(+ : ax, ay, az, dr)
-      for (int k = nf; k < cnt; ++k) {
-        const Packed<T>& b = pk[J[k]];
-        T dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-        if constexpr (PX) dx -= (dx > hL[0]) * L[0] - (dx < -hL[0]) * L[0];
-        if constexpr (PY) dy -= (dy > hL[1]) * L[1] - (dy < -hL[1]) * L[1];
-        if constexpr (PZ) dz -= (dz > hL[2]) * L[2] - (dz < -hL[2]) * L[2];
-        const T F = grad(dx * dx + dy * dy + dz * dz);
-        const T fp = -(a.pr2 + b.pr2) * F;
-        const T fv = (a.mu + b.mu) * F;
-        const T vx = a.vx - b.vx, vy = a.vy - b.vy, vz = a.vz - b.vz;
-        const T cont = F * ((a.vx - b.cvx) * dx + (a.vy - b.cvy) * dy + (a.vz - b.cvz) * dz);
-        const T vi = b.V * inv_rhoi;
-        ax += b.m * fp * dx + vi * fv * vx;
-        ay += b.m * fp * dy + vi * fv * vy;
-        az += b.m * fp * dz + vi * fv * vz;
-        dr += b.V * rhoi * cont;
+      for (int k = 0; k < nw; ++k) {
+        const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
+                dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
+        const T F = kern.grad(dx * dx + dy * dy + dz * dz);
+        const T fp = -(a.pr2 + b.pr2[k]) * F;
+        const T fv = (a.mu + b.mu[k]) * F;
+        const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
+        const T cont = F * ((a.vx - b.cvx[k]) * dx + (a.vy - b.cvy[k]) * dy + (a.vz - b.cvz[k]) * dz);
+        const T vi = b.V[k] * inv_rhoi;
+        ax += b.m[k] * fp * dx + vi * fv * vx;
+        ay += b.m[k] * fp * dy + vi * fv * vy;
+        az += b.m[k] * fp * dz + vi * fv * vz;
+        dr += b.V[k] * rhoi * cont;
+      }
       }
       T* Ai = A + 4 * i;
       Ai[0] += ax;
@@ -335,31 +509,6 @@ void SphSolver::fluid_rates_with(const Grad& grad) {
   }
 }
 
-template <class T, class Grad>
-void SphSolver::fluid_rates_dispatch(const Grad& g) {
-  const auto& P = box_.periodic;
-  const int mask = P[0] | (P[1] << 1) | (P[2] << 2);
-  switch (mask) {
-    case 0: return fluid_rates_with<T, Grad, false, false, false>(g);
-    case 1: return fluid_rates_with<T, Grad, true, false, false>(g);
-    case 5: return fluid_rates_with<T, Grad, true, false, true>(g);
-    case 7: return fluid_rates_with<T, Grad, true, true, true>(g);
-    default: return fluid_rates_with<T, Grad, true, true, true>(g);  // correct for any mask
-  }
-}
-
-void SphSolver::fluid_rates() {
-  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
-  if (prm_.mixed_precision) {
-    pack<float>();
-    if (wendland) fluid_rates_dispatch<float>(WendlandGrad<float>(kernel_));
-    else fluid_rates_dispatch<float>(GenericGrad<float>{&kernel_});
-  } else {
-    pack<double>();
-    if (wendland) fluid_rates_dispatch<double>(WendlandGrad<double>(kernel_));
-    else fluid_rates_dispatch<double>(GenericGrad<double>{&kernel_});
-  }
-}
 
 double SphSolver::choose_dt() {
   const size_t n = p_.size();

@@ -74,29 +74,52 @@ class SphSolver {
  private:
   void rebuild(bool sort);
   void compute_forces();
-  void wall_boundary();
-  void fluid_rates();
-  template <class T, class Grad, bool PX, bool PY, bool PZ>
-  void fluid_rates_with(const Grad& grad);
-  template <class T, class Grad>
-  void fluid_rates_dispatch(const Grad& grad);
+  // pair interactions in precision T with kernel Kern; periodic axes as template parameters
+  // (the minimum-image correction costs nothing on the other axes)
+  template <class T, class Kern>
+  void interactions(const Kern& kern);
+  template <class T, class Kern, bool PX, bool PY, bool PZ>
+  void interactions_with(const Kern& kern);
+  template <class T, class Kern, bool PX, bool PY, bool PZ>
+  void wall_boundary_with(const Kern& kern);
+  template <class T, class Kern, bool PX, bool PY, bool PZ>
+  void fluid_rates_with(const Kern& kern);
   template <class T>
-  void pack();
-  // Per-particle data that the pair loop reads of its neighbours, packed in one record (144 bytes
-  // in double, 72 in float) so that one neighbour costs one or two cache lines instead of a
-  // dozen scattered loads. Positions are relative to the box's lower corner (float keeps
-  // ~1e-5 dp of resolution over the S2 capillary's 57 um).
+  void pack(bool walls);
   template <class T>
-  struct alignas(2 * sizeof(T)) Packed {
+  void periods(T* L, T* hL) const;
+  // The pair loops' own copy of the lists: a fluid particle's fluid partners, then its wall
+  // partners; a wall's fluid partners. Each group is padded with the ghost index n (a record
+  // far away, with zero fields: every term of it is exactly 0) to a whole number of SIMD
+  // vectors, so the vectorised loops run without a scalar remainder. Remade after every
+  // list build.
+  void pad_lists();
+  static constexpr int kBlock = 8;    // padding unit of the lists: records per transposed block
+  template <class T>
+  struct Packed;
+  template <class T>
+  static void gather_columns(const Packed<T>* pk, const std::uint32_t* J, int cnt, T* out);
+  std::vector<std::uint64_t> poff_;   // CSR offsets, n + 1
+  std::vector<std::uint32_t> pidx_;   // partners
+  std::vector<std::uint32_t> pnf_;    // padded fluid-partner count of each list
+  // Per-particle data that the pair loop reads of its neighbours, packed in one record of 16
+  // values aligned to a cache line (128 bytes in double, 64 in float) so that one neighbour
+  // costs two cache lines (one in float) instead of a dozen scattered loads. Positions are
+  // relative to the box's lower corner (float keeps ~1e-5 dp of resolution over the S2
+  // capillary's 57 um).
+  template <class T>
+  struct alignas(64) Packed {
     T x, y, z;
     T vx, vy, vz;     // velocity for viscosity (walls: mirrored, Adami)
-    T cvx, cvy, cvz;  // velocity for continuity (walls: their own)
+    T cvx, cvy, cvz;  // walls: velocity for continuity (their own); fluid: the species' body
+                      // acceleration g (read by the wall boundary)
     T pr2;            // p / rho^2
     T V;              // m / rho
     T mu;             // viscosity (walls: plasma's)
     T dev;            // (rho - rho0) for density diffusion; 0 for walls
-    T m, rho, inv_rho, pad[2];  // pad: a whole number of 16-byte units
+    T m, rho, inv_rho;
   };
+  static_assert(sizeof(Packed<double>) == 128 && sizeof(Packed<float>) == 64);
   std::vector<Packed<double>> pk_;
   std::vector<Packed<float>> pkf_;
   std::vector<std::vector<double>> acc_;  // per-thread accumulators of the pair loop

@@ -34,6 +34,14 @@ CellGrid::CellGrid(const Box& box, double cell_size, Positions p) : box_(box) {
     lo_[a] = lo;
     inv_[a] = nc_[a] / (hi - lo);
   }
+  // axes by cell count, fewest first (ties: x before y before z), strides in that order
+  std::array<int, 3> axes = {0, 1, 2};
+  std::stable_sort(axes.begin(), axes.end(), [this](int a, int b) { return nc_[a] < nc_[b]; });
+  int stride = 1;
+  for (int a : axes) {
+    stride_[a] = stride;
+    stride *= nc_[a];
+  }
   // counting sort of the particles by cell (stable)
   const size_t n = p.size();
   std::vector<std::uint32_t> cell(n);
@@ -61,7 +69,7 @@ int CellGrid::cell_of(double x, double y, double z) const {
     }
     idx[a] = k;
   }
-  return idx[0] + nc_[0] * (idx[1] + nc_[1] * idx[2]);
+  return idx[0] * stride_[0] + idx[1] * stride_[1] + idx[2] * stride_[2];
 }
 
 void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t> query,

@@ -17,7 +17,11 @@ struct Positions {
 
 class CellGrid {
  public:
-  // Cells at least `cell_size` wide; periodic axes need at least 3 cells.
+  // Cells at least `cell_size` wide; periodic axes need at least 3 cells. Cells are numbered
+  // with the axis of fewest cells fastest and the one of most cells slowest: particles sorted
+  // by cell then sweep the long axis of a capillary, and the cells a sweep revisits (three
+  // layers across the long axis) stay small enough for the core's cache.
+
   CellGrid(const Box& box, double cell_size, Positions p);
   int num_cells() const { return nc_[0] * nc_[1] * nc_[2]; }
   int cell_of(double x, double y, double z) const;
@@ -32,6 +36,7 @@ class CellGrid {
  private:
   Box box_;
   std::array<int, 3> nc_{};
+  std::array<int, 3> stride_{};  // cell index = sum of idx[a] * stride_[a]
   std::array<double, 3> lo_{}, inv_{};
   std::vector<std::uint32_t> order_, start_;
 };
@@ -75,7 +80,7 @@ double max_displacement(const Box& box, Positions a, Positions b);
 // ---- implementation of the template ----
 template <class F>
 void CellGrid::for_each_neighbour_cell(int c, F&& f) const {
-  const int cx = c % nc_[0], cy = (c / nc_[0]) % nc_[1], cz = c / (nc_[0] * nc_[1]);
+  const int cx = (c / stride_[0]) % nc_[0], cy = (c / stride_[1]) % nc_[1], cz = (c / stride_[2]) % nc_[2];
   for (int dz = -1; dz <= 1; ++dz) {
     int z = cz + dz;
     if (z < 0 || z >= nc_[2]) {
@@ -94,7 +99,7 @@ void CellGrid::for_each_neighbour_cell(int c, F&& f) const {
           if (!box_.periodic[0]) continue;
           x = (x + nc_[0]) % nc_[0];
         }
-        f(x + nc_[0] * (y + nc_[1] * z));
+        f(x * stride_[0] + y * stride_[1] + z * stride_[2]);
       }
     }
   }
