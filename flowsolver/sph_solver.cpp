@@ -257,15 +257,6 @@ void SphSolver::pad_lists() {
     poff_[i + 1] = poff_[i] + up(nf) + up(nw);
   }
   pidx_.resize(poff_[n]);
-  if (getenv("RBC_LISTSTATS")) {
-    size_t fw = 0, fwp = 0, ff = 0, ffp = 0, fl = 0, fn = 0, wn = 0, w0 = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const size_t len = list_.of(i).size(), pl = poff_[i + 1] - poff_[i];
-      if (p_.is_wall(i)) { fw += len; fwp += pl; ++wn; w0 += len == 0; }
-      else { ff += list_.split(i); ffp += pnf_[i]; fl += len - list_.split(i); ++fn; }
-    }
-    fprintf(stderr, "walls %zu: mean %.1f padded %.1f empty %zu; fluid %zu: ff %.1f padded %.1f, fw %.1f\n", wn, double(fw)/wn, double(fwp)/wn, w0, fn, double(ff)/fn, double(ffp)/fn, double(fl)/fn);
-  }
 #pragma omp parallel for schedule(static, 1024)
   for (size_t i = 0; i < n; ++i) {
     const auto nb = list_.of(i);
@@ -423,12 +414,17 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       if (static_cast<int>(R.size()) < 4 * nf) R.resize(4 * static_cast<size_t>(nf));
       if (B.size() < 16 * static_cast<size_t>(cnt)) B.resize(16 * static_cast<size_t>(cnt));
       T* __restrict Rk = R.data();
-      if (i + kPrefetch < n) {  // the partner records of a particle ahead (its list is in cache order)
-        const std::uint32_t* Jp = pidx_.data() + poff_[i + kPrefetch];
-        const std::uint32_t* Je = pidx_.data() + poff_[i + kPrefetch + 1];
+      if (i + kPrefetch < n) {
+        // the partner records of a particle ahead, and the accumulators its fluid partners'
+        // reactions go to (read-modify-write)
+        const size_t ip = i + kPrefetch;
+        const std::uint32_t* Jp = pidx_.data() + poff_[ip];
+        const std::uint32_t* Je = pidx_.data() + poff_[ip + 1];
+        const std::uint32_t* Jf = p_.is_wall(ip) ? Jp : Jp + pnf_[ip];
         for (; Jp < Je; ++Jp) {
           __builtin_prefetch(pk + *Jp);
           __builtin_prefetch(reinterpret_cast<const char*>(pk + *Jp) + 64);
+          if (Jp < Jf) __builtin_prefetch(A + 4 * static_cast<size_t>(*Jp), 1);
         }
       }
       gather_columns(pk, J, nf, B.data());

@@ -1,7 +1,10 @@
 #include "rbc/sph/neighbours.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -80,9 +83,9 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
   CellGrid grid(box, rl, p);
   const auto& order = grid.order();
   const auto& start = grid.cell_start();
-  // Per particle, candidates from the 27 cells; two passes (count, fill) keep it parallel and
-  // deterministic: every list is in the order of the cell sort.
-  std::vector<std::uint32_t> count(n, 0);
+  // Per particle, candidates from the 27 cells, in one pass: each thread scans a contiguous
+  // range of particles into its own buffer, and the buffers are then copied in thread order.
+  // Every list is in the order of the cell sort whatever the thread count.
   auto scan = [&](size_t i, auto&& emit) {
     const int c = grid.cell_of(p.x[i], p.y[i], p.z[i]);
     const bool excl = !exclusive.empty() && exclusive[i];
@@ -98,21 +101,24 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
       }
     });
   };
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i) {
-    if (!query[i]) continue;
-    std::uint32_t m = 0;
-    scan(i, [&](std::uint32_t) { ++m; });
-    count[i] = m;
-  }
   off_.assign(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count[i];
-  idx_.resize(off_[n]);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i) {
-    if (!query[i]) continue;
-    std::uint64_t w = off_[i];
-    scan(i, [&](std::uint32_t j) { idx_[w++] = j; });
+#pragma omp parallel
+  {
+    const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
+    const size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    std::vector<std::uint32_t> buf;
+    for (size_t i = lo; i < hi; ++i) {
+      const size_t before = buf.size();
+      if (query[i]) scan(i, [&](std::uint32_t j) { buf.push_back(j); });
+      off_[i + 1] = buf.size() - before;  // the count, for now
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (size_t i = 0; i < n; ++i) off_[i + 1] += off_[i];
+      idx_.resize(off_[n]);
+    }
+    std::copy(buf.begin(), buf.end(), idx_.begin() + static_cast<std::ptrdiff_t>(off_[lo]));
   }
 }
 
