@@ -395,7 +395,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
     T* __restrict A = acc.data();
     std::vector<T> R;  // reactions of one particle's fluid pairs
     std::vector<T> B;  // the partners' fields, by column
-#pragma omp for schedule(static, 1024)
+#pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;
       // particle i's fields as locals: the compiler cannot prove that the scattered reactions
