@@ -1,5 +1,5 @@
 // Flow benchmark (issues #3, #4): the S2 capillary (d_c = 6.8 um) at dp = 0.4 um,
-//  - plasma only, with 1 and 2 threads;
+//  - plasma only, with 1 and 2 threads (default precision, mixed), and with 2 threads in double;
 //  - coupled: the five S2 cells (954-node membranes made here as shapegen makes them), 2 threads;
 // each for a fixed number of steps, the median of 3 runs. Prints particle counts,
 // particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
@@ -104,10 +104,11 @@ int main(int argc, char** argv) {
   const int threads = std::min(2, omp_get_num_procs());
   {
     auto over = base;
-    over.push_back("sph.precision=mixed");
-    const Result m = measure(config::Config::load(flow::schema(), "", over), threads, steps);
-    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma-mix", threads, m.moving, m.wall, m.rate, m.s_per_us, "-");
-    std::printf("mixed / double precision particle-steps per second (%d threads): %.3f\n", threads, m.rate / ref.rate);
+    over.push_back("sph.precision=double");
+    const Result d = measure(config::Config::load(flow::schema(), "", over), threads, steps);
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma-dbl", threads, d.moving, d.wall, d.rate, d.s_per_us, "-");
+    std::printf("mixed (default) / double precision particle-steps per second (%d threads): %.3f\n", threads,
+                ref.rate / d.rate);
   }
   const Result c = measure(coupled, threads, steps);
   std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,

@@ -57,9 +57,10 @@ const config::Schema& schema() {
     real("sph.viscous_number", 0.125, "", "dt <= viscous_number h^2 / nu_max.");
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
-    s.add({"sph.precision", Type::string, std::string("double"), "",
-           "Pair loop arithmetic: double, or mixed (pair terms in float, positions relative to the box, "
-           "per-particle sums and the integration in double).", {}, {"double", "mixed"}});
+    s.add({"sph.precision", Type::string, std::string("mixed"), "",
+           "Pair loop arithmetic: mixed (pair terms and each particle's sums over its partners in float, "
+           "positions relative to the box; the totals, every state variable and the integration in double), "
+           "or double throughout (about 1.25x slower).", {}, {"mixed", "double"}});
     s.add({"sph.min_particles_across", Type::integer, std::int64_t{5}, "",
            "Refuse a dp that puts fewer particles across the narrowest diameter.", at_least(2), {}});
     real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");

@@ -34,7 +34,7 @@ struct SphParams {
   double visc = 0.125;   // dt <= visc h^2 / nu_max
   double force = 0.25;   // dt <= force sqrt(h / a_max)
   double skin = 0.15;    // neighbour-list skin as a fraction of h
-  bool mixed_precision = false;  // pair loop in float (positions relative to the box), sums in double
+  bool mixed_precision = true;  // pair loop in float (positions relative to the box), totals and state in double
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
 

@@ -35,14 +35,17 @@ void run_until(flow::SphSolver& s, double t_end_us) {
 }  // namespace
 
 // Hagen-Poiseuille in a straight periodic tube of radius 5 um built by gmsh, queried by CGAL.
-TEST(HagenPoiseuille, FlowRateInGmshTube) {
+// In both pair-loop precisions (sph.precision).
+class HagenPoiseuille : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(HagenPoiseuille, FlowRateInGmshTube) {
   const double a = 5.0, L = 4.8, dp = 0.4;
   const double dP_Pa = 1000.0 * L / 57.2;  // the S2 pressure gradient
   std::ostringstream log;
   flow::Runner r(scene({"capillary.length=" + std::to_string(L), "capillary.constriction_diameter=10.0",
                         "capillary.constriction_x=2.4", "sph.dp=" + std::to_string(dp),
-                        "drive.inlet_pressure=" + std::to_string(dP_Pa), "run.output_dir=" + tmpdir("hp"),
-                        "run.vtk=false"}),
+                        "drive.inlet_pressure=" + std::to_string(dP_Pa), "run.output_dir=" + tmpdir("hp_" + GetParam()),
+                        "run.vtk=false", "sph.precision=" + GetParam()}),
                  log);
   auto& s = r.solver();
   const double mu = s.params().species[0].mu, nu = mu / s.params().species[0].rho0;
@@ -50,19 +53,25 @@ TEST(HagenPoiseuille, FlowRateInGmshTube) {
   const double G = dP_Pa * units::Pa / L;
   const double Q_exact = std::numbers::pi * std::pow(a, 4) * G / (8 * mu);
   const double Q = r.flow_rate_mean();
-  std::printf("Hagen-Poiseuille a = %.1f um, dp = %.2f: Q = %.5f um^3/us, exact %.5f, error %.2f%% (%ld steps)\n%s",
-              a, dp, Q, Q_exact, 100 * (Q / Q_exact - 1), s.steps, log.str().c_str());
+  std::printf("Hagen-Poiseuille (%s) a = %.1f um, dp = %.2f: Q = %.5f um^3/us, exact %.5f, error %.2f%% (%ld steps)\n%s",
+              GetParam().c_str(), a, dp, Q, Q_exact, 100 * (Q / Q_exact - 1), s.steps, log.str().c_str());
   EXPECT_LT(std::abs(Q / Q_exact - 1), 0.05);
   EXPECT_EQ(r.escaped_count(), 0u);
 }
 
-// N steps, checkpoint, resume, N more == 2N uninterrupted, bit for bit, on one thread.
-TEST(Checkpoint, ResumeIsBitForBit) {
+INSTANTIATE_TEST_SUITE_P(Precision, HagenPoiseuille, ::testing::Values("mixed", "double"),
+                         [](const auto& info) { return info.param; });
+
+// N steps, checkpoint, resume, N more == 2N uninterrupted, bit for bit, on one thread; in both
+// pair-loop precisions.
+class Checkpoint : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Checkpoint, ResumeIsBitForBit) {
   omp_set_num_threads(1);
   const std::vector<std::string> base = {"geometry.type=channel", "channel.length=6", "channel.height=5",
                                          "channel.width=5", "channel.plate_velocity=0.01", "sph.dp=0.5",
                                          "drive.inlet_pressure=2.0", "run.vtk=false", "run.checkpoint_interval=0",
-                                         "run.end_time=1.0"};
+                                         "run.end_time=1.0", "sph.precision=" + GetParam()};
   auto with = [&](std::vector<std::string> extra) {
     auto v = base;
     v.insert(v.end(), extra.begin(), extra.end());
@@ -70,7 +79,7 @@ TEST(Checkpoint, ResumeIsBitForBit) {
   };
   const int N = 60;
   std::ostringstream log;
-  const std::string da = tmpdir("ck_a"), db = tmpdir("ck_b");
+  const std::string da = tmpdir("ck_a_" + GetParam()), db = tmpdir("ck_b_" + GetParam());
   flow::Runner a(scene(with({"run.output_dir=" + da, "run.max_steps=" + std::to_string(2 * N)})), log);
   ASSERT_EQ(a.run(), flow::RunStatus::finished);
   flow::Runner b(scene(with({"run.output_dir=" + db, "run.max_steps=" + std::to_string(N)})), log);
@@ -95,6 +104,9 @@ TEST(Checkpoint, ResumeIsBitForBit) {
   EXPECT_EQ(differing, 0u);
   omp_set_num_threads(omp_get_num_procs());
 }
+
+INSTANTIATE_TEST_SUITE_P(Precision, Checkpoint, ::testing::Values("mixed", "double"),
+                         [](const auto& info) { return info.param; });
 
 namespace {
 double total_mass(const sph::ParticleSet& p) {
