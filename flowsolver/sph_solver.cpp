@@ -245,6 +245,7 @@ void SphSolver::periods(T* L, T* hL) const {
 
 void SphSolver::pad_lists() {
   const size_t n = p_.size();
+  // a whole number of the simd loops' 8 lanes and of transposed blocks
   const std::uint32_t W = kBlock;
   const auto ghost = static_cast<std::uint32_t>(n);
   const auto up = [W](size_t c) { return (c + W - 1) / W * W; };
@@ -336,7 +337,7 @@ void SphSolver::wall_boundary_with(const Kern& kern) {
     gather_columns(pk, J, cnt, B.data());
     const Columns<T> b(B.data(), cnt);
     T sw = 0, sp = 0, srho0 = 0, svx = 0, svy = 0, svz = 0;
-#pragma omp simd reduction(+ : sw, sp, srho0, svx, svy, svz)
+#pragma omp simd simdlen(8) reduction(+ : sw, sp, srho0, svx, svy, svz)
     for (int k = 0; k < cnt; ++k) {
       const T dx = wrap<PX>(xw - b.x[k], L[0], hL[0]), dy = wrap<PY>(yw - b.y[k], L[1], hL[1]),
               dz = wrap<PZ>(zw - b.z[k], L[2], hL[2]);
@@ -430,7 +431,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       gather_columns(pk, J, nf, B.data());
       {
       const Columns<T> b(B.data(), nf);
-#pragma omp simd reduction(+ : ax, ay, az, dr)
+#pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
                 dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
@@ -462,7 +463,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       gather_columns(pk, J + nf, nw, B.data());
       {
       const Columns<T> b(B.data(), nw);
-#pragma omp simd reduction(+ : ax, ay, az, dr)
+#pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nw; ++k) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
                 dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
