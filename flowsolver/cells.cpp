@@ -156,17 +156,24 @@ void Cells::velocities(const sph::ParticleSet& p, size_t c, Points& v) const {
   }
 }
 
+// Cells in parallel (each writes only its own nodes' forces; Membrane::forces is const).
 void Cells::apply_forces(sph::ParticleSet& p, const sph::Box& box) {
-  for (size_t c = 0; c < nodes_.size(); ++c) {
-    work_x_ = positions(p, box, c);
-    work_f_.resize(3, work_x_.cols());
-    membranes_[c]->forces(work_x_, work_f_);
+  const size_t nc = nodes_.size();
+  work_x_.resize(nc);
+  work_f_.resize(nc);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t c = 0; c < nc; ++c) {
+    Points& x = work_x_[c];
+    Points& f = work_f_[c];
+    x = positions(p, box, c);
+    f.resize(3, x.cols());
+    membranes_[c]->forces(x, f);
     const auto& ids = nodes_[c];
     for (size_t n = 0; n < ids.size(); ++n) {
       const auto i = static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[n])]);
-      p.fx[i] = work_f_(0, static_cast<long>(n));
-      p.fy[i] = work_f_(1, static_cast<long>(n));
-      p.fz[i] = work_f_(2, static_cast<long>(n));
+      p.fx[i] = f(0, static_cast<long>(n));
+      p.fy[i] = f(1, static_cast<long>(n));
+      p.fz[i] = f(2, static_cast<long>(n));
     }
   }
 }

@@ -61,7 +61,7 @@ class Cells {
   std::vector<std::unique_ptr<Membrane>> membranes_;  // one per cell (its own K_B scale)
   std::vector<std::vector<std::int64_t>> nodes_;  // per cell: particle ids in mesh order
   std::vector<std::int64_t> index_of_id_;
-  Points work_x_, work_f_;
+  std::vector<Points> work_x_, work_f_;  // per cell: node positions and forces of the last step
   double rest_volume_ = 0;
 };
 
