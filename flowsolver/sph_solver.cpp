@@ -250,12 +250,15 @@ void SphSolver::pad_lists() {
   const auto ghost = static_cast<std::uint32_t>(n);
   const auto up = [W](size_t c) { return (c + W - 1) / W * W; };
   poff_.assign(n + 1, 0);
+  work_.assign(n + 1, 0);
   pnf_.assign(n, 0);
   for (size_t i = 0; i < n; ++i) {
     // a wall's list holds fluid particles only: it is all one group
     const size_t nf = p_.is_wall(i) ? list_.of(i).size() : list_.split(i), nw = list_.of(i).size() - nf;
     pnf_[i] = static_cast<std::uint32_t>(up(nf));
     poff_[i + 1] = poff_[i] + up(nf) + up(nw);
+    // pair work of the fluid loop: its padded partners plus a per-particle part
+    work_[i + 1] = work_[i] + (p_.is_wall(i) ? 0 : up(nf) + up(nw) + 16);
   }
   pidx_.resize(poff_[n]);
 #pragma omp parallel for schedule(static, 1024)
@@ -274,6 +277,14 @@ void SphSolver::pad_lists() {
 
 // Packs the records of the fluid particles (walls = false; their pressures from the equation
 // of state on the way) or of the wall particles (walls = true, after the wall boundary).
+// The first particle of part k of nt contiguous parts of equal pair work (k = nt: n).
+size_t SphSolver::work_split(size_t k, size_t nt) const {
+  const size_t n = work_.size() - 1;
+  if (k >= nt) return n;
+  const std::uint64_t target = work_[n] * k / nt;
+  return static_cast<size_t>(std::lower_bound(work_.begin(), work_.end(), target) - work_.begin());
+}
+
 template <class T>
 void SphSolver::pack(bool walls) {
   const size_t n = p_.size();
@@ -396,8 +407,11 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
     T* __restrict A = acc.data();
     std::vector<T> R;  // reactions of one particle's fluid pairs
     std::vector<T> B;  // the partners' fields, by column
-#pragma omp for schedule(static)
-    for (size_t i = 0; i < n; ++i) {
+    // this thread's contiguous range of particles, of equal pair work (pad_lists)
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    const size_t lo = work_split(t, static_cast<size_t>(omp_get_num_threads()));
+    const size_t hi = work_split(t + 1, static_cast<size_t>(omp_get_num_threads()));
+    for (size_t i = lo; i < hi; ++i) {
       if (p_.is_wall(i)) continue;
       // particle i's fields as locals: the compiler cannot prove that the scattered reactions
       // do not overwrite them, and reloading them every pair stops the vectoriser
@@ -485,6 +499,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       Ai[2] += az;
       Ai[3] += dr;
     }
+#pragma omp barrier
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (p_.is_wall(i)) continue;

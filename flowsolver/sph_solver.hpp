@@ -102,6 +102,8 @@ class SphSolver {
   std::vector<std::uint64_t> poff_;   // CSR offsets, n + 1
   std::vector<std::uint32_t> pidx_;   // partners
   std::vector<std::uint32_t> pnf_;    // padded fluid-partner count of each list
+  std::vector<std::uint64_t> work_;   // prefix sums of the fluid loop's work per particle
+  size_t work_split(size_t k, size_t nt) const;
   // Per-particle data that the pair loop reads of its neighbours, packed in one record of 16
   // values aligned to a cache line (128 bytes in double, 64 in float) so that one neighbour
   // costs two cache lines (one in float) instead of a dozen scattered loads. Positions are
