@@ -275,8 +275,6 @@ void SphSolver::pad_lists() {
   }
 }
 
-// Packs the records of the fluid particles (walls = false; their pressures from the equation
-// of state on the way) or of the wall particles (walls = true, after the wall boundary).
 // The first particle of part k of nt contiguous parts of equal pair work (k = nt: n).
 size_t SphSolver::work_split(size_t k, size_t nt) const {
   const size_t n = work_.size() - 1;
@@ -285,19 +283,17 @@ size_t SphSolver::work_split(size_t k, size_t nt) const {
   return static_cast<size_t>(std::lower_bound(work_.begin(), work_.end(), target) - work_.begin());
 }
 
+// Packs the records of the fluid particles (walls = false; their pressures from the equation
+// of state on the way) or of the wall particles (walls = true, after the wall boundary).
 template <class T>
 void SphSolver::pack(bool walls) {
   const size_t n = p_.size();
   auto& pk = packed<T>();
-  if (!walls) {
-    pk.resize(n + 1);
-    // the ghost partner of the padded lists: beyond every support, all fields 0
-    pk[n] = Packed<T>{};
-    pk[n].x = pk[n].y = pk[n].z = T(-1e4);
-  }
+  if (!walls) pk.resize(n + 1);
   const double mu_wall = prm_.species[static_cast<int>(Species::plasma)].mu;
   const double x0 = box_.lo[0], y0 = box_.lo[1], z0 = box_.lo[2];
-#pragma omp parallel for schedule(static)
+  double extent = 0;  // largest |coordinate| of a record
+#pragma omp parallel for schedule(static) reduction(max : extent)
   for (size_t i = 0; i < n; ++i) {
     const bool wall = p_.is_wall(i);
     if (wall != walls) continue;
@@ -320,6 +316,16 @@ void SphSolver::pack(bool walls) {
     q.m = static_cast<T>(p_.m[i]);
     q.rho = static_cast<T>(p_.rho[i]);
     q.inv_rho = static_cast<T>(1.0 / p_.rho[i]);
+    extent = std::max({extent, std::abs(p_.x[i] - x0), std::abs(p_.y[i] - y0), std::abs(p_.z[i] - z0)});
+  }
+  if (!walls) {
+    // the ghost partner of the padded lists: all fields 0, and so far from every particle
+    // (also after a periodic wrap, which shifts a displacement by one box length, at most the
+    // extent) that it lies beyond every support
+    for (int a = 0; a < 3; ++a)
+      if (box_.periodic[a]) extent = std::max(extent, box_.length(a));
+    pk[n] = Packed<T>{};
+    pk[n].x = pk[n].y = pk[n].z = static_cast<T>(-(3 * extent + 10 * prm_.h));
   }
 }
 
