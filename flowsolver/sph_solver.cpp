@@ -444,7 +444,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         const std::uint32_t* Jf = p_.is_wall(ip) ? Jp : Jp + pnf_[ip];
         for (; Jp < Je; ++Jp) {
           __builtin_prefetch(pk + *Jp);
-          __builtin_prefetch(reinterpret_cast<const char*>(pk + *Jp) + 64);
+          if constexpr (sizeof(Packed<T>) > 64) __builtin_prefetch(reinterpret_cast<const char*>(pk + *Jp) + 64);
           if (Jp < Jf) __builtin_prefetch(A + 4 * static_cast<size_t>(*Jp), 1);
         }
       }
