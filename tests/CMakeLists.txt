@@ -37,5 +37,9 @@ set_tests_properties(flowsolver_signal_checkpoint PROPERTIES LABELS cli)
 add_executable(shear_tests test_shear.cpp)
 target_link_libraries(shear_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 target_compile_definitions(shear_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# COST: start it first so the rest of the suite runs beside it; TIMEOUT above ctest's default.
-gtest_discover_tests(shear_tests PROPERTIES LABELS "cells;slow" COST 10000 TIMEOUT 3000 DISCOVERY_TIMEOUT 60)
+# The S1 run (label slow): COST starts it first so the rest of the suite runs beside it;
+# TIMEOUT above ctest's default. (A list value such as "cells;slow" does not survive
+# gtest_discover_tests' PROPERTIES: it set the label cells only, so each group has one label.)
+gtest_discover_tests(shear_tests TEST_FILTER "ShearFlow.*" PROPERTIES LABELS slow COST 10000 TIMEOUT 3000
+                     DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(shear_tests TEST_FILTER "-ShearFlow.*" PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)
