@@ -60,7 +60,7 @@ const config::Schema& schema() {
     s.add({"sph.precision", Type::string, std::string("mixed"), "",
            "Pair loop arithmetic: mixed (pair terms and each particle's sums over its partners in float, "
            "positions relative to the box; the totals, every state variable and the integration in double), "
-           "or double throughout (about 1.25x slower).", {}, {"mixed", "double"}});
+           "or double throughout (1.15-1.6x slower in bench_flow).", {}, {"mixed", "double"}});
     s.add({"sph.min_particles_across", Type::integer, std::int64_t{5}, "",
            "Refuse a dp that puts fewer particles across the narrowest diameter.", at_least(2), {}});
     real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");

@@ -90,9 +90,9 @@ class SphSolver {
   void periods(T* L, T* hL) const;
   // The pair loops' own copy of the lists: a fluid particle's fluid partners, then its wall
   // partners; a wall's fluid partners. Each group is padded with the ghost index n (a record
-  // far away, with zero fields: every term of it is exactly 0) to a whole number of SIMD
-  // vectors, so the vectorised loops run without a scalar remainder. Remade after every
-  // list build.
+  // far away, with zero fields: every term of it is exactly 0) to a whole number of kBlock (the
+  // simd loops' lanes and the transposition's block), so the vectorised loops run without a
+  // scalar remainder. Remade after every list build.
   void pad_lists();
   static constexpr int kBlock = 8;    // padding unit of the lists: records per transposed block
   template <class T>
