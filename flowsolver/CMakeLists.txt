@@ -5,6 +5,7 @@ add_library(flowsolver_lib
   seeding.cpp
   sph_solver.cpp
   cells.cpp
+  cell_monitor.cpp
   scene.cpp
   runner.cpp)
 target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

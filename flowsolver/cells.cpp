@@ -1,10 +1,12 @@
 #include "cells.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "rbc/measures.hpp"
+#include "rbc/membrane_terms.hpp"
 
 namespace rbc::flow {
 
@@ -12,7 +14,7 @@ using sph::Species;
 
 Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
     : file_(std::move(file)), place_(std::move(placements)) {
-  auto topo = std::make_shared<const Topology>(file_.topo);
+  topo_ = std::make_shared<const Topology>(file_.topo);
   for (size_t c = 0; c < place_.size(); ++c) {
     const double k = place_[c].kb_scale;
     if (!(k > 0) || !std::isfinite(k)) {
@@ -24,7 +26,7 @@ Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
     if (!(place_[c].axis.norm() > 0)) throw std::invalid_argument("cell " + std::to_string(c + 1) + ": axis must not be zero");
     MembraneModuli m = file_.moduli;
     m.K_B *= k;  // kappa = c K_B scales alike
-    membranes_.push_back(std::make_unique<Membrane>(topo, file_.ref, m));
+    membranes_.push_back(std::make_unique<Membrane>(topo_, file_.ref, m));
   }
   nodes_.resize(place_.size());
   rest_volume_ = enclosed_volume(file_.topo, file_.rest);
@@ -82,25 +84,53 @@ void Cells::seed(sph::ParticleSet& p, const SurfaceQuery* wall, double channel_h
         throw std::invalid_argument(s.str());
       }
     }
-  // Remove plasma inside or within the clearance of a membrane; count the lattice points that
-  // become cytoplasm (inside, beyond the clearance).
+  // The clearance (README, Cells): where it is not given (sp.clearance = 0), each cell's is
+  // chosen so that its cytoplasm particle count times dp^3 equals the volume the cytoplasm
+  // stands for, V_rest minus the membrane's inner half-shell (A0 dp / 2): the k lattice points
+  // inside deepest from the membrane become cytoplasm, k = that volume / dp^3, and the clearance
+  // lies between the k-th and the next point's depth. Plasma is removed inside and within the
+  // same clearance outside.
+  const int N = file_.topo.num_nodes;
+  const double Vm = file_.ref.A0 * sp.dp / N;  // a membrane particle: a shell of thickness dp, half inside
+  const double Vfill = rest_volume_ - 0.5 * N * Vm;
+  const double dp3 = sp.dp * sp.dp * sp.dp;
+  std::vector<std::vector<std::pair<double, size_t>>> inside(nc);  // (depth, particle) of lattice points inside
+  std::vector<std::vector<std::pair<double, size_t>>> near(nc);    // (distance, particle) outside, within 2 dp
+  for (size_t c = 0; c < nc; ++c) {
+    const Eigen::Vector3d lo = shapes[c].rowwise().minCoeff().transpose().array() - 2 * sp.dp;
+    const Eigen::Vector3d hi = shapes[c].rowwise().maxCoeff().transpose().array() + 2 * sp.dp;
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (p.is_wall(i)) continue;
+      if (p.x[i] < lo(0) || p.x[i] > hi(0) || p.y[i] < lo(1) || p.y[i] > hi(1) || p.z[i] < lo(2) || p.z[i] > hi(2)) continue;
+      const double d = q[c]->distance(p.x[i], p.y[i], p.z[i]);
+      if (q[c]->inside(p.x[i], p.y[i], p.z[i])) inside[c].emplace_back(d, i);
+      else if (d < 2 * sp.dp) near[c].emplace_back(d, i);
+    }
+    std::sort(inside[c].begin(), inside[c].end(), std::greater<>());
+  }
   std::vector<char> keep(p.size(), 1);
   std::vector<std::vector<Eigen::Vector3d>> cyt(nc);
-  for (size_t i = 0; i < p.size(); ++i) {
-    if (p.is_wall(i)) continue;
-    for (size_t c = 0; c < nc && keep[i]; ++c) {
-      const double d = q[c]->distance(p.x[i], p.y[i], p.z[i]);
-      const bool in = q[c]->inside(p.x[i], p.y[i], p.z[i]);
-      if (in && d >= sp.clearance) cyt[c].emplace_back(p.x[i], p.y[i], p.z[i]);
-      if (in || d < sp.clearance) keep[i] = 0;
+  std::vector<double> clearance(nc, sp.clearance);
+  for (size_t c = 0; c < nc; ++c) {
+    const auto& in = inside[c];
+    size_t k = 0;
+    if (sp.clearance > 0) {
+      while (k < in.size() && in[k].first >= sp.clearance) ++k;
+    } else {
+      k = std::min(in.size(), static_cast<size_t>(std::lround(Vfill / dp3)));
+      clearance[c] = k == 0 ? 0.5 * sp.dp : k < in.size() ? 0.5 * (in[k - 1].first + in[k].first) : 0.5 * in[k - 1].first;
     }
+    for (size_t m = 0; m < in.size(); ++m) {
+      keep[in[m].second] = 0;
+      if (m < k) cyt[c].emplace_back(p.x[in[m].second], p.y[in[m].second], p.z[in[m].second]);
+    }
+    for (const auto& [d, i] : near[c])
+      if (d < clearance[c]) keep[i] = 0;
   }
   p.compact(keep);
   std::int64_t next_id = 0;
   for (auto id : p.id) next_id = std::max(next_id, id + 1);
-  const int N = file_.topo.num_nodes;
-  // A membrane particle stands for a shell of thickness dp: volume A0 dp / N, half inside.
-  const double Vm = file_.ref.A0 * sp.dp / N;
+  seed_stats_.clear();
   for (size_t c = 0; c < nc; ++c) {
     nodes_[c].clear();
     for (int n = 0; n < N; ++n) {
@@ -110,12 +140,12 @@ void Cells::seed(sph::ParticleSet& p, const SurfaceQuery* wall, double channel_h
       p.cell[k] = static_cast<std::int32_t>(c);
       nodes_[c].push_back(p.id[k]);
     }
-    const double Vrest = rest_volume_;  // rotation and translation keep it
-    const double Vcyt = Vrest - 0.5 * N * Vm;
+    const double Vcyt = Vfill;  // rotation and translation keep the rest volume
     if (cyt[c].empty() || Vcyt <= 0)
       throw std::invalid_argument("cell " + std::to_string(c + 1) + ": no cytoplasm fits inside at dp = " + std::to_string(sp.dp) + " um");
     // masses chosen so that the cytoplasm at rest density fills the rest volume exactly
     const double mc = sp.rho_cytoplasm * Vcyt / static_cast<double>(cyt[c].size());
+    seed_stats_.push_back({cyt[c].size(), Vcyt, mc / (sp.rho_cytoplasm * dp3), clearance[c]});
     for (const auto& x : cyt[c]) {
       const size_t k = p.size();
       p.add(x(0), x(1), x(2), Species::cytoplasm, mc, sp.rho_cytoplasm);
@@ -156,11 +186,23 @@ void Cells::velocities(const sph::ParticleSet& p, size_t c, Points& v) const {
   }
 }
 
+std::vector<double> Cells::content_volumes(const sph::ParticleSet& p) const {
+  std::vector<double> v(nodes_.size(), 0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.cell[i] < 0 || static_cast<size_t>(p.cell[i]) >= v.size()) continue;
+    const auto s = static_cast<Species>(p.species[i]);
+    const double w = s == Species::cytoplasm ? 1.0 : s == Species::membrane ? 0.5 : 0.0;
+    v[static_cast<size_t>(p.cell[i])] += w * p.m[i] / p.rho[i];
+  }
+  return v;
+}
+
 // Cells in parallel (each writes only its own nodes' forces; Membrane::forces is const).
 void Cells::apply_forces(sph::ParticleSet& p, const sph::Box& box) {
   const size_t nc = nodes_.size();
   work_x_.resize(nc);
   work_f_.resize(nc);
+  const std::vector<double> Vc = coupling_K_ > 0 ? content_volumes(p) : std::vector<double>(nc, 0.0);
 #pragma omp parallel for schedule(dynamic, 1)
   for (size_t c = 0; c < nc; ++c) {
     Points& x = work_x_[c];
@@ -168,6 +210,8 @@ void Cells::apply_forces(sph::ParticleSet& p, const sph::Box& box) {
     x = positions(p, box, c);
     f.resize(3, x.cols());
     membranes_[c]->forces(x, f);
+    // the volume coupling has the volume term's form with K and the contents' volume as V0
+    if (coupling_K_ > 0) make_volume(topo_, {coupling_K_, Vc[c]})->add_forces(x, f);
     const auto& ids = nodes_[c];
     for (size_t n = 0; n < ids.size(); ++n) {
       const auto i = static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[n])]);

@@ -27,6 +27,14 @@ struct CellSeedParams {
   double rho_membrane, rho_cytoplasm;
 };
 
+// How a cell's cytoplasm was seeded (issue #9: contents as dense as the plasma).
+struct CellSeedStats {
+  size_t cytoplasm = 0;   // particles
+  double fill_volume = 0; // volume they stand for: V_rest minus the membrane's inner half-shell (um^3)
+  double mass_ratio = 0;  // their mass over rho_cytoplasm dp^3 (1: the plasma lattice's packing)
+  double clearance = 0;   // the clearance used (um)
+};
+
 class Cells {
  public:
   // Throws std::invalid_argument for bad scaling factors.
@@ -44,7 +52,18 @@ class Cells {
   // found. Adds membrane and cytoplasm particles and removes plasma inside / near membranes.
   void seed(sph::ParticleSet& p, const SurfaceQuery* wall, double channel_half_height, const CellSeedParams& sp);
 
-  // Membrane forces into p.fx/fy/fz (the solver's external-force hook).
+  const std::vector<CellSeedStats>& seed_stats() const { return seed_stats_; }
+
+  // The coupling of each membrane's enclosed volume V to the SPH volume of its contents V_c
+  // (its cytoplasm's sum of m / rho plus half its membrane particles'; V_rest at rest density):
+  // the potential 1/2 K ((V - V_c)/V_c)^2 V_c, K in internal pressure units (kPa); 0: off.
+  // README, Cells: the discrete surface and the particles' volume would otherwise drift apart.
+  void set_volume_coupling(double K) { coupling_K_ = K; }
+  double volume_coupling() const { return coupling_K_; }
+  // The SPH volume of each cell's contents (um^3).
+  std::vector<double> content_volumes(const sph::ParticleSet& p) const;
+
+  // Membrane forces (and the volume coupling) into p.fx/fy/fz (the solver's external-force hook).
   void apply_forces(sph::ParticleSet& p, const sph::Box& box);
   // Current node positions of cell c (unwrapped across periodic boundaries).
   Points positions(const sph::ParticleSet& p, const sph::Box& box, size_t c) const;
@@ -57,12 +76,15 @@ class Cells {
 
  private:
   MembraneFileData file_;
+  std::shared_ptr<const Topology> topo_;
   std::vector<CellPlacement> place_;
   std::vector<std::unique_ptr<Membrane>> membranes_;  // one per cell (its own K_B scale)
   std::vector<std::vector<std::int64_t>> nodes_;  // per cell: particle ids in mesh order
   std::vector<std::int64_t> index_of_id_;
   std::vector<Points> work_x_, work_f_;  // per cell: node positions and forces of the last step
   double rest_volume_ = 0;
+  double coupling_K_ = 0;
+  std::vector<CellSeedStats> seed_stats_;
 };
 
 }  // namespace rbc::flow

@@ -1,11 +1,13 @@
 #pragma once
 // The run loop of flowsolver: steps, progress lines, VTK / time-series outputs, checkpoints
-// (at an interval and on SIGINT / SIGTERM), resume, and instability detection.
+// (at an interval and on SIGINT / SIGTERM), resume, and instability detection. Per-cell
+// diagnostics and the cells' stop rules are the CellMonitor's.
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "rbc/vtk_writer.hpp"
+#include "cell_monitor.hpp"
 #include "scene.hpp"
 
 namespace rbc::flow {
@@ -27,23 +29,6 @@ struct Series {  // one row per sample
   }
 };
 
-struct CellRow {  // per-cell diagnostics at one sample
-  double time;
-  int cell;
-  Eigen::Vector3d centroid, velocity;
-  double DI, area_ratio, volume_ratio, Eb_over_Kb;
-  EnergyBreakdown energy;
-  long wrong_side;  // -1: not counted at this sample (counted at outputs)
-};
-
-struct CellTrack {          // per cell, along its path
-  double x = 0;             // centroid x unwrapped across the periodic seam (um)
-  double t_narrowest = -1;  // ms when the centroid first crossed the narrowest section
-  double t_outlet = -1;     // ms when it first reached x = L
-  double slow_since = -1;   // ms since when it moves slower than cells.blocked_speed
-  double t_blocked = -1;    // ms when it was found blocked
-};
-
 enum class RunStatus { finished, interrupted, unstable };
 
 class Runner {
@@ -63,8 +48,9 @@ class Runner {
   SphSolver& solver() { return *solver_; }
   const Scene& scene() const { return scene_; }
   const Series& series() const { return series_; }
-  const std::vector<CellRow>& cell_rows() const { return cell_rows_; }
-  const std::vector<CellTrack>& cell_tracks() const { return tracks_; }
+  const std::vector<CellRow>& cell_rows() const { return monitor_->rows(); }
+  const std::vector<CellTrack>& cell_tracks() const { return monitor_->tracks(); }
+  const CellMonitor* monitor() const { return monitor_.get(); }
   void write_checkpoint(const std::string& path);
 
   // Diagnostics of the current state.
@@ -79,19 +65,15 @@ class Runner {
   void sample();
   void write_outputs();
   void write_series();
-  void sample_cells(bool count_wrong_side);
-  void write_cells();
-  long wrong_side_count(size_t c, const Points& x) const;
 
   std::ostream& log_;
   sph::ParticleSet particles_;
   Scene scene_;
   std::unique_ptr<SphSolver> solver_;
   Series series_;
-  std::vector<vtk::PvdEntry> pvd_, cells_pvd_;
-  std::vector<CellRow> cell_rows_;
-  std::vector<CellTrack> tracks_;
-  bool cells_stop() const;
+  std::vector<vtk::PvdEntry> pvd_;
+  std::unique_ptr<CellMonitor> monitor_;  // when the scene has cells
+  bool finished_ = false;                 // the run loop has ended (for the cells' outcome)
   long output_index_ = 0;
   double last_output_ = -1, next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;

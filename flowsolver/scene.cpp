@@ -52,7 +52,13 @@ const config::Schema& schema() {
          "Sound speed (0: auto, max(10 u_max, sqrt(dp_drive / (0.01 rho)), sqrt(tau / (0.01 rho))), raised to where "
          "the CFL step equals the viscous step: a stiffer fluid at no cost in steps).", non_negative());
     s.add({"sph.background_pressure", Type::real, 0.0, "Pa", "Added to every pressure (equation of state).", {}, {}});
-    real("sph.density_diffusion", 0.1, "", "delta of the density diffusion term (0: off).", non_negative());
+    real("sph.density_diffusion", 0.1, "",
+         "delta of the density diffusion term (0: off); it acts only between particles of one material of one "
+         "cell (plasma with plasma, a cell's cytoplasm with its own cytoplasm, a membrane with itself).",
+         non_negative());
+    s.add({"sph.diffusion_across_membranes", Type::boolean, false, "",
+           "The earlier rule, kept for comparison: density diffusion between every pair of fluid particles, "
+           "across membranes too (cells then lose volume; README, Cells).", {}, {}});
     real("sph.cfl", 0.25, "", "dt <= cfl h / (c + v_max).");
     real("sph.viscous_number", 0.125, "", "dt <= viscous_number h^2 / nu_max.");
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
@@ -83,13 +89,36 @@ const config::Schema& schema() {
     s.add({"cells.center_x", Type::real, -1.0, "um", "Single cell: x of the centre (negative: middle of the domain).", {}, {}});
     s.add({"cells.axis", Type::string, std::string("x"), "", "Direction of the cells' symmetry axis.", {}, {"x", "y", "z"}});
     s.add({"cells.kb_scale", Type::real, 1.0, "", "Factor on the membrane file's bending constant K_B (S4).", {}, {}});
-    real("cells.clearance", 0.5, "", "Plasma and cytoplasm are kept this many dp away from a membrane.");
-    real("cells.blocked_speed", 1e-4, "m/s", "A cell whose axial velocity stays below this ...", positive());
-    real("cells.blocked_time", 0.01, "ms", "... for this long is reported as blocked.");
+    real("cells.clearance", 0.0, "",
+         "Plasma and cytoplasm are kept this many dp away from a membrane (0: chosen per cell so that its "
+         "cytoplasm count x dp^3 equals V_rest minus the membrane's inner half-shell).", non_negative());
+    real("cells.contact_strength", 0.05, "",
+         "Contact force between a membrane node and any particle of another material or cell, and the wall: "
+         "a = strength c^2 / dp (m_j / (rho_plasma dp^3)) (1 - r / r_c)^2 along r_ij (0: off).", non_negative());
+    real("cells.volume_coupling", 1.0, "",
+         "Stiffness K of the coupling of each membrane's enclosed volume V to the SPH volume V_c of its contents "
+         "(cytoplasm + half the membrane particles), E = K/2 ((V - V_c)/V_c)^2 V_c, in units of the cytoplasm's "
+         "bulk modulus rho c^2 (0: off).", non_negative());
+    real("cells.contact_range", 0.5, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
+    real("cells.contact_range_wall", 1.0, "", "r_c of the contact force with wall particles, in dp.");
+    real("cells.reference_start", 0.005, "ms",
+         "Blocked test: the leading cell's unobstructed speed and the flow rate are averaged from this time until "
+         "its front (largest node x) reaches the start of the constriction.", non_negative());
+    real("cells.blocked_window", 1.0, "",
+         "Blocked test: window length in cell diameters at the reference speed (diameter / speed).");
+    real("cells.blocked_advance", 0.1, "",
+         "Blocked test: the front advanced less than this many cell diameters over the window ...");
+    real("cells.blocked_flow", 0.5, "", "... and the window-mean flow rate is below this fraction of the reference.");
     s.add({"run.stop_when", Type::string, std::string("end_time"), "",
-           "Stop at run.end_time, or earlier when the 1st cell's centre reaches the narrowest section, or when every "
-           "cell has reached the outlet (x = L, counted along its path) or is blocked.", {},
-           {"end_time", "first_cell_at_narrowest", "cells_done"}});
+           "Stop at run.end_time, or earlier: when the 1st cell's centre reaches the narrowest section, or the "
+           "outlet (x = L along its path), or the outlet or the blocked test holds, or every cell has reached "
+           "the outlet (or the 1st is blocked). A run that reaches run.end_time first reports the 1st cell as "
+           "\"not passed by T_max\".", {},
+           {"end_time", "first_cell_at_narrowest", "first_cell_at_outlet", "first_cell_blocked_or_at_outlet",
+            "cells_done"}});
+    real("run.stop_past_narrowest", 0.0, "um",
+         "With run.stop_when = first_cell_at_narrowest: stop once the 1st cell's centre is this far past the "
+         "narrowest section (0: at the crossing).", non_negative());
     real("run.end_time", 0.02, "ms", "Simulated time to reach.");
     real("run.end_strain", 0.0, "",
          "Sheared channel: stop at this strain (shear rate x time) instead of run.end_time (0: off).", non_negative());
@@ -234,6 +263,12 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   p.force = cfg.real("sph.force_number");
   p.skin = cfg.real("sph.skin");
   p.mixed_precision = cfg.string("sph.precision") == "mixed";
+  p.diffusion_across = cfg.boolean("sph.diffusion_across_membranes");
+  if (cfg.string("cells.layout") != "none") {
+    p.contact = cfg.real("cells.contact_strength");
+    p.contact_range = cfg.real("cells.contact_range");
+    p.contact_range_wall = cfg.real("cells.contact_range_wall");
+  }
   auto& S = p.species;
   using sph::Species;
   S[int(Species::plasma)] = {rho_pl, cfg.real("fluid.plasma_viscosity") * Pa_s, {0, 0, 0}};
@@ -314,12 +349,19 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
       for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
     }
     sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
+    sc.cells->set_volume_coupling(cfg.real("cells.volume_coupling") * S[int(Species::cytoplasm)].rho0 * p.c * p.c);
     if (seed) {
       const size_t before = particles.size();
       sc.cells->seed(particles, sc.query.get(), sc.channel ? 0.5 * sc.channel->height : 0.0,
                      {p.dp, cfg.real("cells.clearance") * p.dp, S[int(Species::membrane)].rho0, S[int(Species::cytoplasm)].rho0});
       log << "cells: " << sc.cells->count() << " x " << sc.cells->nodes_per_cell() << " membrane nodes; particles "
           << before << " -> " << particles.size() << "\n";
+      for (size_t c = 0; c < sc.cells->count(); ++c) {
+        const auto& st = sc.cells->seed_stats()[c];
+        log << "cell " << c + 1 << ": " << st.cytoplasm << " cytoplasm particles for " << st.fill_volume
+            << " um^3 (count x dp^3 / volume " << st.cytoplasm * p.dp * p.dp * p.dp / st.fill_volume
+            << ", mass / (rho dp^3) " << st.mass_ratio << ", clearance " << st.clearance << " um)\n";
+      }
     }
   }
   if (seed && sc.shear_rate() != 0 && cfg.boolean("channel.initial_shear")) {

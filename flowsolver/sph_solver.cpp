@@ -160,10 +160,10 @@ inline void transpose8(V* r) {
 // The field columns of partner records copied by gather_columns (fields in record order).
 template <class T>
 struct Columns {
-  const T *x, *y, *z, *vx, *vy, *vz, *cvx, *cvy, *cvz, *pr2, *V, *mu, *dev, *m, *rho, *inv_rho;
+  const T *x, *y, *z, *vx, *vy, *vz, *cvx, *cvy, *cvz, *pr2, *Vg, *mu, *dev, *m, *rho, *inv_rho;
   Columns(const T* b, int cnt)
       : x(b), y(b + cnt), z(b + 2 * cnt), vx(b + 3 * cnt), vy(b + 4 * cnt), vz(b + 5 * cnt), cvx(b + 6 * cnt),
-        cvy(b + 7 * cnt), cvz(b + 8 * cnt), pr2(b + 9 * cnt), V(b + 10 * cnt), mu(b + 11 * cnt), dev(b + 12 * cnt),
+        cvy(b + 7 * cnt), cvz(b + 8 * cnt), pr2(b + 9 * cnt), Vg(b + 10 * cnt), mu(b + 11 * cnt), dev(b + 12 * cnt),
         m(b + 13 * cnt), rho(b + 14 * cnt), inv_rho(b + 15 * cnt) {}
 };
 
@@ -184,7 +184,7 @@ void SphSolver::gather_columns(const Packed<T>* __restrict pk, const std::uint32
                 offsetof(P, vx) == 3 * sizeof(T) && offsetof(P, vy) == 4 * sizeof(T) &&
                 offsetof(P, vz) == 5 * sizeof(T) && offsetof(P, cvx) == 6 * sizeof(T) &&
                 offsetof(P, cvy) == 7 * sizeof(T) && offsetof(P, cvz) == 8 * sizeof(T) &&
-                offsetof(P, pr2) == 9 * sizeof(T) && offsetof(P, V) == 10 * sizeof(T) &&
+                offsetof(P, pr2) == 9 * sizeof(T) && offsetof(P, Vg) == 10 * sizeof(T) &&
                 offsetof(P, mu) == 11 * sizeof(T) && offsetof(P, dev) == 12 * sizeof(T) &&
                 offsetof(P, m) == 13 * sizeof(T) && offsetof(P, rho) == 14 * sizeof(T) &&
                 offsetof(P, inv_rho) == 15 * sizeof(T));
@@ -310,7 +310,7 @@ void SphSolver::pack(bool walls) {
     q.cvy = static_cast<T>(wall ? p_.wvy[i] : sp.g[1]);
     q.cvz = static_cast<T>(wall ? p_.wvz[i] : sp.g[2]);
     q.pr2 = static_cast<T>(p_.p[i] / (p_.rho[i] * p_.rho[i]));
-    q.V = static_cast<T>(p_.m[i] / p_.rho[i]);
+    q.Vg = static_cast<T>(wall ? p_.m[i] / p_.rho[i] : diffusion_group(p_.species[i], p_.cell[i]));
     q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
     q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
     q.m = static_cast<T>(p_.m[i]);
@@ -400,6 +400,12 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
   constexpr size_t kPrefetch = 2;  // measured: 2 particles ahead +7 %, 6 ahead +3 %
   const size_t n = p_.size();
   const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
+  const bool diff_all = prm_.diffusion_across;
+  // contact force: acceleration per unit partner mass at r = 0, and 1 / range (fluid, walls)
+  const T kc = static_cast<T>(contact_k());
+  const T inv_rc = static_cast<T>(1.0 / (prm_.contact_range * prm_.dp));
+  const T inv_rcw = static_cast<T>(1.0 / (prm_.contact_range_wall * prm_.dp));
+  const T r_min = static_cast<T>(1e-3 * prm_.dp);  // keeps the direction finite at r -> 0
   T L[3], hL[3];
   periods(L, hL);
   const Packed<T>* __restrict pk = packed<T>().data();
@@ -422,7 +428,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       // particle i's fields as locals: the compiler cannot prove that the scattered reactions
       // do not overwrite them, and reloading them every pair stops the vectoriser
       const Packed<T> a = pk[i];
-      const T rhoi = a.rho, inv_rhoi = a.inv_rho;
+      const T rhoi = a.rho, inv_rhoi = a.inv_rho, Vi = a.m * a.inv_rho;
+      const T gi = a.Vg;            // i's group (fluid record)
+      const bool mem_i = gi < T(0);  // a membrane node: contact with every other group
       T ax = 0, ay = 0, az = 0, dr = 0;
       // padded list: fluid partners, then walls, each a whole number of SIMD vectors
       const std::uint32_t* J = pidx_.data() + poff_[i];
@@ -458,14 +466,22 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         const T r2 = dx * dx + dy * dy + dz * dz;
         const T F = kern.grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
         // (no early exit beyond the support: a branch costs more than the arithmetic)
-        const T fp = -(a.pr2 + b.pr2[k]) * F;  // pressure, times m_j (on i) or m_i (on j)
+        const T gj = b.Vg[k];
+        // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
+        const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
+        const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rc);
+        const T fc = touch * kc * s * s / std::max(r, r_min);
+        // pressure and contact, times m_j (on i) or m_i (on j)
+        const T fp = fc - (a.pr2 + b.pr2[k]) * F;
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * (vx * dx + vy * dy + vz * dz);
-        const T ddev = diff * (b.dev[k] - a.dev) * F;
-        const T Vj = b.m[k] * b.inv_rho[k], vi = Vj * inv_rhoi, vj = a.V * b.inv_rho[k];
+        // density diffusion only within one group (one material of one cell, or the plasma)
+        const T same = diff_all ? T(1) : T(gj == gi);
+        const T ddev = same * diff * (b.dev[k] - a.dev) * F;
+        const T Vj = b.m[k] * b.inv_rho[k], vi = Vj * inv_rhoi, vj = Vi * b.inv_rho[k];
         ax += b.m[k] * fp * dx + vi * fv * vx;
         ay += b.m[k] * fp * dy + vi * fv * vy;
         az += b.m[k] * fp * dz + vi * fv * vz;
@@ -473,13 +489,14 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         Rk[4 * k + 0] = a.m * fp * dx + vj * fv * vx;
         Rk[4 * k + 1] = a.m * fp * dy + vj * fv * vy;
         Rk[4 * k + 2] = a.m * fp * dz + vj * fv * vz;
-        Rk[4 * k + 3] = -a.V * (b.rho[k] * cont + ddev);
+        Rk[4 * k + 3] = -Vi * (b.rho[k] * cont + ddev);
       }
       }
       for (int k = 0; k < nf; ++k) sub4(A + 4 * static_cast<size_t>(J[k]), Rk + 4 * k);
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.
       const int nw = cnt - nf;
+      const T mem_w = mem_i ? kc : T(0);
       gather_columns(pk, J + nf, nw, B.data());
       {
       const Columns<T> b(B.data(), nw);
@@ -487,16 +504,20 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       for (int k = 0; k < nw; ++k) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
                 dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
-        const T F = kern.grad(dx * dx + dy * dy + dz * dz);
-        const T fp = -(a.pr2 + b.pr2[k]) * F;
+        const T r2 = dx * dx + dy * dy + dz * dz;
+        const T F = kern.grad(r2);
+        // contact of a membrane node with the wall (walls: range contact_range_wall dp)
+        const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rcw);
+        const T fc = mem_w * s * s / std::max(r, r_min);
+        const T fp = fc - (a.pr2 + b.pr2[k]) * F;
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * ((a.vx - b.cvx[k]) * dx + (a.vy - b.cvy[k]) * dy + (a.vz - b.cvz[k]) * dz);
-        const T vi = b.V[k] * inv_rhoi;
+        const T vi = b.Vg[k] * inv_rhoi;
         ax += b.m[k] * fp * dx + vi * fv * vx;
         ay += b.m[k] * fp * dy + vi * fv * vy;
         az += b.m[k] * fp * dz + vi * fv * vz;
-        dr += b.V[k] * rhoi * cont;
+        dr += b.Vg[k] * rhoi * cont;
       }
       }
       T* Ai = A + 4 * i;
@@ -527,6 +548,83 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
   }
 }
 
+
+int SphSolver::diffusion_group(std::uint8_t species, std::int32_t cell) {
+  switch (static_cast<Species>(species)) {
+    case Species::cytoplasm: return cell + 1;
+    case Species::membrane: return -(cell + 1);
+    default: return 0;  // plasma (walls are not fluid records)
+  }
+}
+
+double SphSolver::contact_k() const {
+  const double rho_ref = prm_.species[static_cast<int>(Species::plasma)].rho0 * std::pow(prm_.dp, 3);
+  return prm_.contact * prm_.c * prm_.c / (prm_.dp * rho_ref);
+}
+
+std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) const {
+  const size_t n = p_.size();
+  const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
+  const int nt = omp_get_max_threads();
+  std::vector<std::vector<VolumeRates>> part(static_cast<size_t>(nt), std::vector<VolumeRates>(ncells));
+  // a particle's share of its cell's content volume: cytoplasm whole, membrane half
+  const auto share = [&](size_t i) -> double {
+    if (p_.cell[i] < 0 || static_cast<size_t>(p_.cell[i]) >= ncells) return 0;
+    const auto s = static_cast<Species>(p_.species[i]);
+    return s == Species::cytoplasm ? 1.0 : s == Species::membrane ? 0.5 : 0.0;
+  };
+  // d(m / rho)/dt = -m / rho^2 drho/dt, into the cause's slot
+  const auto add = [&](std::vector<VolumeRates>& acc, size_t i, double cont, double dself, double dacross) {
+    const double w = share(i);
+    if (w == 0) return;
+    const double f = -w * p_.m[i] / (p_.rho[i] * p_.rho[i]);
+    auto& r = acc[static_cast<size_t>(p_.cell[i])];
+    r.continuity += f * cont;
+    r.diffusion_own += f * dself;
+    r.diffusion_across += f * dacross;
+  };
+#pragma omp parallel num_threads(nt)
+  {
+    auto& acc = part[static_cast<size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      if (p_.is_wall(i)) continue;
+      const auto nb = list_.of(i);
+      const size_t nf = list_.split(i);
+      const int gi = diffusion_group(p_.species[i], p_.cell[i]);
+      const double dev_i = p_.rho[i] - prm_.species[p_.species[i]].rho0;
+      for (size_t k = 0; k < nb.size(); ++k) {
+        const size_t j = nb[k];
+        const double dx = box_.wrap_delta(0, p_.x[i] - p_.x[j]), dy = box_.wrap_delta(1, p_.y[i] - p_.y[j]),
+                     dz = box_.wrap_delta(2, p_.z[i] - p_.z[j]);
+        const double F = kernel_.grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz));
+        if (F == 0) continue;
+        const double Vj = p_.m[j] / p_.rho[j];
+        if (k >= nf) {  // a wall partner: continuity with the wall's own velocity
+          const double c = F * ((p_.vx[i] - p_.wvx[j]) * dx + (p_.vy[i] - p_.wvy[j]) * dy + (p_.vz[i] - p_.wvz[j]) * dz);
+          add(acc, i, Vj * p_.rho[i] * c, 0, 0);
+          continue;
+        }
+        const double Vi = p_.m[i] / p_.rho[i];
+        const double c = F * ((p_.vx[i] - p_.vx[j]) * dx + (p_.vy[i] - p_.vy[j]) * dy + (p_.vz[i] - p_.vz[j]) * dz);
+        const int gj = diffusion_group(p_.species[j], p_.cell[j]);
+        const bool same = gi == gj;
+        const double on = prm_.diffusion_across || same ? 1.0 : 0.0;
+        const double dd = on * diff * (p_.rho[j] - prm_.species[p_.species[j]].rho0 - dev_i) * F;
+        add(acc, i, Vj * p_.rho[i] * c, same ? -Vj * dd : 0, same ? 0 : -Vj * dd);
+        add(acc, j, Vi * p_.rho[j] * c, same ? Vi * dd : 0, same ? 0 : Vi * dd);
+      }
+    }
+  }
+  std::vector<VolumeRates> out(ncells);
+  for (const auto& a : part)
+    for (size_t c = 0; c < ncells; ++c) {
+      out[c].continuity += a[c].continuity;
+      out[c].diffusion_own += a[c].diffusion_own;
+      out[c].diffusion_across += a[c].diffusion_across;
+    }
+  return out;
+}
 
 double SphSolver::choose_dt() {
   const size_t n = p_.size();

@@ -29,11 +29,20 @@ struct SphParams {
   sph::KernelType kernel = sph::KernelType::wendland_c2;
   double c = 10.0;       // sound speed (um/us = m/s)
   double p_background = 0.0;  // kPa
-  double delta = 0.1;    // density diffusion coefficient (0: none)
+  double delta = 0.1;    // density diffusion coefficient (0: none); acts only within one material of one cell
+  bool diffusion_across = false;  // the earlier rule, for comparison: diffusion between every pair of fluid particles
   double cfl = 0.25;     // dt <= cfl h / (c + v_max)
   double visc = 0.125;   // dt <= visc h^2 / nu_max
   double force = 0.25;   // dt <= force sqrt(h / a_max)
   double skin = 0.15;    // neighbour-list skin as a fraction of h
+  // Contact force between a membrane node and every non-wall particle that is not a node of
+  // the same membrane, and between a membrane node and wall particles (README, Cells):
+  //   a_i = contact * c^2 / dp * (m_j / (rho_plasma dp^3)) * (1 - r / r_c)^2 * r_ij / r,
+  // equal and opposite on j (walls do not move); r_c = contact_range dp (fluid partners) or
+  // contact_range_wall dp (walls). 0: off.
+  double contact = 0.0;
+  double contact_range = 0.5;
+  double contact_range_wall = 1.0;
   bool mixed_precision = true;  // pair loop in float (positions relative to the box), totals and state in double
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
@@ -116,7 +125,7 @@ class SphSolver {
     T cvx, cvy, cvz;  // walls: velocity for continuity (their own); fluid: the species' body
                       // acceleration g (read by the wall boundary)
     T pr2;            // p / rho^2
-    T V;              // m / rho
+    T Vg;             // walls: m / rho; fluid: the diffusion / contact group (diffusion_group)
     T mu;             // viscosity (walls: plasma's)
     T dev;            // (rho - rho0) for density diffusion; 0 for walls
     T m, rho, inv_rho;
@@ -137,6 +146,26 @@ class SphSolver {
     else return acc_;
   }
   double choose_dt();
+  double contact_k() const;  // the contact acceleration per unit partner mass at r = 0
+
+ public:
+  // The group a fluid particle's density diffusion and contact force are decided by: 0 plasma,
+  // c + 1 the cytoplasm of cell c, -(c + 1) the membrane of cell c. Diffusion acts only between
+  // particles of one group; the contact force between a membrane node and any particle of
+  // another group.
+  static int diffusion_group(std::uint8_t species, std::int32_t cell);
+
+  // Rates of change of each cell's SPH content volume (its cytoplasm's sum of m / rho plus half
+  // its membrane particles'), split by cause, at the current state (a diagnostic: one scalar
+  // pass over the lists, double precision). um^3/us.
+  struct VolumeRates {
+    double continuity = 0;        // the continuity equation (fluid and wall partners)
+    double diffusion_own = 0;     // density diffusion between particles of one group of this cell
+    double diffusion_across = 0;  // density diffusion with particles of other groups (0 by the rule above)
+  };
+  std::vector<VolumeRates> cell_volume_rates(size_t ncells) const;
+
+ private:
 
   sph::ParticleSet& p_;
   sph::Box box_;

@@ -25,6 +25,13 @@ target_link_libraries(flowsolver_tests PRIVATE flowsolver_lib GTest::gtest_main)
 gtest_discover_tests(flowsolver_tests PROPERTIES LABELS flow DISCOVERY_TIMEOUT 60)
 add_test(NAME flowsolver_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_errors.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(flowsolver_bad_input PROPERTIES LABELS cli)
+add_executable(cell_volume_tests test_cell_volume.cpp)
+target_link_libraries(cell_volume_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
+target_compile_definitions(cell_volume_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# S2 at the quick preset (label slow, about 10 minutes on 2 cores): started early, like S1.
+gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*" PROPERTIES LABELS slow COST 9000 TIMEOUT 3000
+                     DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*" PROPERTIES LABELS cells COST 5000 DISCOVERY_TIMEOUT 60)
 add_executable(cells_tests test_cells.cpp)
 target_link_libraries(cells_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 gtest_discover_tests(cells_tests PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)

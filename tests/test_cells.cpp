@@ -90,7 +90,7 @@ TEST(Cells, RestingCellKeepsItsShape) {
   long wrong = 0;
   for (const auto& row : rows) {
     worst_DI = std::max(worst_DI, std::abs(row.DI / first.DI - 1));
-    worst_V = std::max(worst_V, std::abs(row.volume_ratio - 1));
+    worst_V = std::max(worst_V, std::abs(row.volume_rest_ratio - 1));
     worst_A = std::max(worst_A, std::abs(row.area_ratio / first.area_ratio - 1));
     wrong = std::max(wrong, row.wrong_side);
   }

@@ -2,7 +2,9 @@
 // reference energies, momentum and angular-momentum conservation of the membrane forces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "rbc/geometry.hpp"
 #include "rbc/measures.hpp"
@@ -200,4 +202,46 @@ TEST(Measures, ExtentsAndDeformationIndex) {
   EXPECT_NEAR(deformation_index(x, {1, 0, 0}, {0, 1, 0}), 2.0, 0.02);
   EXPECT_NEAR(capillary_deformation_index(x, {1, 0, 0}), 2.0, 0.02);
   EXPECT_NEAR(extent(x, {0, 0, 1}), 6.2, 0.05);
+}
+
+// The enclosed-volume centroid is the centroid of the solid, not the node mean: a sphere whose
+// nodes are crowded toward one pole keeps its volume centroid at the centre.
+TEST(Measures, VolumeCentroidIsTheSolidsNotTheNodeMean) {
+  const auto m = test::sphere(600);
+  Points x = m.x;
+  for (long i = 0; i < x.cols(); ++i) {
+    // move every node along the sphere toward +z (a map of the sphere onto itself)
+    Eigen::Vector3d u = x.col(i).normalized();
+    const double th = std::acos(std::clamp(u(2), -1.0, 1.0)), ph = std::atan2(u(1), u(0));
+    const double th2 = 0.7 * th;  // polar angles compressed: nodes crowd toward +z
+    x.col(i) = 3.1 * Eigen::Vector3d(std::sin(th2) * std::cos(ph), std::sin(th2) * std::sin(ph), std::cos(th2));
+  }
+  // the southern cap is now one big facetted patch; its solid is no longer a sphere, so compare
+  // with the centroid computed independently by tetrahedra from a far-away apex
+  const Eigen::Vector3d shift(40, -7, 3);
+  Points y = x.colwise() + shift;
+  const Eigen::Vector3d c = volume_centroid(m.topo, y) - shift;
+  double V = 0;
+  Eigen::Vector3d mom = Eigen::Vector3d::Zero();
+  for (const auto& t : m.topo.triangles) {
+    const Eigen::Vector3d a = x.col(t[0]), b = x.col(t[1]), d = x.col(t[2]);
+    const double v = a.dot(b.cross(d)) / 6.0;  // tetrahedron with the origin
+    V += v;
+    mom += v * (a + b + d) / 4.0;
+  }
+  EXPECT_LT((c - mom / V).norm(), 1e-9);
+  EXPECT_GT(centroid(x)(2) - c(2), 0.3);  // the node mean is pulled toward the crowded pole
+  // on the undistorted sphere both sit at the centre (to the mesh's own asymmetry, 3e-7 um)
+  EXPECT_LT(volume_centroid(m.topo, m.x).norm(), 1e-5);
+}
+
+// Passage limit: a sphere gives its own diameter; a spherocylinder of radius 1 and straight
+// length 5 gives 2; the default quick cell gives about 2.7 um (issue #9: "about 2.6").
+TEST(Measures, PassageLimitOfSpherocylinders) {
+  const double pi = std::numbers::pi;
+  // (a sphere is a double root: found to about sqrt(machine epsilon))
+  EXPECT_NEAR(passage_limit_diameter(4 * pi * 4.0, 4.0 / 3.0 * pi * 8.0), 4.0, 1e-6);
+  const double r = 1.0, L = 5.0;
+  EXPECT_NEAR(passage_limit_diameter(2 * pi * r * L + 4 * pi * r * r, pi * r * r * L + 4.0 / 3.0 * pi * r * r * r), 2.0, 1e-9);
+  EXPECT_THROW(passage_limit_diameter(1.0, 10.0), std::invalid_argument);
 }

@@ -69,7 +69,7 @@ TEST(ShearFlow, S1QuickHigherStressDeformsMore) {
     flow::Runner r(cfg, log);
     EXPECT_EQ(r.run(), flow::RunStatus::finished) << r.message();
     const auto& row = r.cell_rows().back();
-    return Result{row.DI, row.area_ratio, row.volume_ratio, r.scene().shear_rate() * r.solver().time, row.wrong_side};
+    return Result{row.DI, row.area_ratio, row.volume_rest_ratio, r.scene().shear_rate() * r.solver().time, row.wrong_side};
   };
   const Result lo = run(5.0), hi = run(10.0);
   std::printf("S1 quick, strain %.3f: DI(5 Pa) %.4f, DI(10 Pa) %.4f, gap %.4f (margin %.4f); A/A0 %.4f / %.4f, "

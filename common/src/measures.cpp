@@ -5,12 +5,43 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 
 #include "rbc/geometry.hpp"
 
 namespace rbc {
 
 Eigen::Vector3d centroid(ConstPointsRef x) { return x.rowwise().mean(); }
+
+Eigen::Vector3d volume_centroid(const Topology& t, ConstPointsRef x) {
+  // sum over the tetrahedra (o, a, b, c) of their signed volume times their centroid, relative
+  // to the first node so that no digits are lost far from the origin
+  const Eigen::Vector3d o = x.col(0);
+  double V = 0;
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& tr : t.triangles) {
+    const Eigen::Vector3d a = x.col(tr[0]) - o, b = x.col(tr[1]) - o, c = x.col(tr[2]) - o;
+    const double v = geom::triangle_volume(a, b, c);
+    V += v;
+    m += v * (a + b + c) / 4.0;
+  }
+  return o + m / V;
+}
+
+double passage_limit_diameter(double A, double V) {
+  if (!(A > 0) || !(V > 0)) throw std::invalid_argument("passage_limit_diameter: area and volume must be positive");
+  const double pi = std::numbers::pi;
+  const double rs = std::cbrt(3.0 * V / (4.0 * pi));  // the sphere of volume V
+  const auto f = [&](double r) { return 2.0 * V / r + 4.0 / 3.0 * pi * r * r - A; };
+  // f falls monotonically on (0, rs] (f' = 0 at rs) to 4 pi rs^2 - A: one root there
+  if (f(rs) > 1e-12 * A) throw std::invalid_argument("passage_limit_diameter: area below that of a sphere of this volume");
+  double lo = 1e-9 * rs, hi = rs;
+  for (int k = 0; k < 200 && hi - lo > 1e-15 * rs; ++k) {
+    const double m = 0.5 * (lo + hi);
+    (f(m) > 0 ? lo : hi) = m;
+  }
+  return lo + hi;  // 2 r
+}
 
 double extent(ConstPointsRef x, const Eigen::Vector3d& dir) {
   const Eigen::RowVectorXd p = dir.normalized().transpose() * x;

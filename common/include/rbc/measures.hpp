@@ -8,6 +8,9 @@
 namespace rbc {
 
 Eigen::Vector3d centroid(ConstPointsRef x);
+// Centroid of the volume a closed, outward-oriented triangle mesh encloses (not the node mean:
+// nodes need not be spread evenly).
+Eigen::Vector3d volume_centroid(const Topology& t, ConstPointsRef x);
 // max(x . d) - min(x . d), d normalised inside.
 double extent(ConstPointsRef x, const Eigen::Vector3d& dir);
 // Extent along `flow` over extent along `transverse` (shear flow DI).
@@ -17,6 +20,13 @@ double deformation_index(ConstPointsRef x, const Eigen::Vector3d& flow,
 // every 1 degree in the transverse plane).
 double capillary_deformation_index(ConstPointsRef x, const Eigen::Vector3d& axis);
 double largest_transverse_extent(ConstPointsRef x, const Eigen::Vector3d& axis);
+
+// Geometric passage limit of a cell of surface area A and volume V: the diameter of the
+// narrowest spherocylinder (a cylinder with hemispherical ends) that holds both, i.e. the
+// smallest r with 2 V / r + (4/3) pi r^2 = A. A cell that keeps A and V cannot enter a
+// straight tube narrower than this. A sphere gives its own diameter; A must not be below the
+// sphere's area for V (throws std::invalid_argument).
+double passage_limit_diameter(double area, double volume);
 
 // E_b / K_b = 1/2 sum_edges L tan^2((theta - theta_rest)/2), a length (um).
 double normalized_bending_energy(const Topology& t, ConstPointsRef x,

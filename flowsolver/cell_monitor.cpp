@@ -1,0 +1,458 @@
+#include "cell_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "rbc/io.hpp"
+#include "rbc/measures.hpp"
+#include "rbc/membrane_terms.hpp"
+#include "rbc/units.hpp"
+#include "rbc/version.hpp"
+
+namespace rbc::flow {
+namespace fs = std::filesystem;
+using namespace units;
+
+namespace {
+
+// The one list of per-cell diagnostic columns: CSV, cells.h5 and the checkpoint all use it.
+// Values are in output units (energies in J); energy terms follow the fixed columns.
+struct CellColumn {
+  std::string name, csv, unit;
+  double (*get)(const CellRow&);
+  void (*set)(CellRow&, double);
+};
+
+#define RBC_COLUMN(name, csv, unit, expr)                                                         \
+  CellColumn {                                                                                    \
+    name, csv, unit, [](const CellRow& r) { return double(r.expr); }, [](CellRow& r, double v) { \
+      r.expr = static_cast<decltype(r.expr)>(v);                                                  \
+    }                                                                                             \
+  }
+
+const std::vector<CellColumn>& cell_columns() {
+  static const std::vector<CellColumn> c = {
+      RBC_COLUMN("time", "time_ms", "ms", time),
+      RBC_COLUMN("cell", "cell", "1", cell),
+      RBC_COLUMN("centroid_x", "x_um", "um (enclosed-volume centroid)", centroid(0)),
+      RBC_COLUMN("centroid_y", "y_um", "um (enclosed-volume centroid)", centroid(1)),
+      RBC_COLUMN("centroid_z", "z_um", "um (enclosed-volume centroid)", centroid(2)),
+      RBC_COLUMN("front_x", "front_x_um", "um (largest node x, along the path)", front),
+      RBC_COLUMN("velocity_x", "vx_m_per_s", "m/s", velocity(0)),
+      RBC_COLUMN("velocity_y", "vy_m_per_s", "m/s", velocity(1)),
+      RBC_COLUMN("velocity_z", "vz_m_per_s", "m/s", velocity(2)),
+      RBC_COLUMN("DI", "DI", "1", DI),
+      RBC_COLUMN("area_ratio", "A_over_A0", "1", area_ratio),
+      RBC_COLUMN("V_over_Vrest", "V_over_Vrest", "1 (rest shape's enclosed volume)", volume_rest_ratio),
+      RBC_COLUMN("V_over_V0", "V_over_V0", "1 (volume penalty's reference V0)", volume_V0_ratio),
+      RBC_COLUMN("Vsph_over_Vrest", "Vsph_over_Vrest", "1 (sum m/rho of cytoplasm + half the membrane)", content_ratio),
+      RBC_COLUMN("dVsph_continuity", "dVsph_continuity_um3_per_ms", "um^3/ms", dV_continuity),
+      RBC_COLUMN("dVsph_diffusion_own", "dVsph_diffusion_own_um3_per_ms", "um^3/ms", dV_diffusion_own),
+      RBC_COLUMN("dVsph_diffusion_across", "dVsph_diffusion_across_um3_per_ms", "um^3/ms", dV_diffusion_across),
+      RBC_COLUMN("Eb_over_Kb", "Eb_over_Kb_um", "um", Eb_over_Kb),
+      CellColumn{"energy_total", "E_total_J", "J", [](const CellRow& r) { return r.energy.total / units::J; },
+                 [](CellRow& r, double v) { r.energy.total = v * units::J; }},
+      RBC_COLUMN("wrong_side", "wrong_side", "1", wrong_side),
+  };
+  return c;
+}
+#undef RBC_COLUMN
+
+std::string pvd_to_string(const std::vector<vtk::PvdEntry>& entries) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const auto& e : entries) s << e.time << ' ' << e.file << '\n';
+  return s.str();
+}
+
+std::vector<vtk::PvdEntry> pvd_from_string(const std::string& text) {
+  std::vector<vtk::PvdEntry> v;
+  std::istringstream s(text);
+  double t;
+  std::string file;
+  while (s >> t >> file) v.push_back({t, file});
+  return v;
+}
+
+// The time at which a path x(t), linear between (t0, x0) and (t1, x1), reaches X.
+double crossing(double t0, double x0, double t1, double x1, double X) {
+  return x1 > x0 ? t0 + (X - x0) / (x1 - x0) * (t1 - t0) : t1;
+}
+
+constexpr int kTrackWidth = 6;  // values per track in the checkpoint
+
+}  // namespace
+
+CellMonitor::CellMonitor(const Scene& scene) : scene_(scene) {
+  const auto& cells = *scene.cells;
+  const Points& rest = cells.file().rest;
+  diameter_ = 0;
+  for (int a = 0; a < 3; ++a) diameter_ = std::max(diameter_, rest.row(a).maxCoeff() - rest.row(a).minCoeff());
+  // where the wall starts to narrow: the capillary's first transition, else the section
+  x_constriction_ = scene.profile ? scene.profile->narrow_start() - scene.profile->transition_in_length() : scene.section_x;
+}
+
+long CellMonitor::wrong_side_count(const sph::ParticleSet& p, size_t c, const Points& x) const {
+  const auto& cells = *scene_.cells;
+  WallSurface ws{x, cells.file().topo.triangles, std::vector<std::uint8_t>(cells.file().topo.triangles.size(), 0)};
+  const SurfaceQuery q(ws);
+  const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
+  long n = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const auto s = static_cast<sph::Species>(p.species[i]);
+    const bool own_cyt = s == sph::Species::cytoplasm && p.cell[i] == static_cast<std::int32_t>(c);
+    // plasma and the other cells' cytoplasm belong outside, this cell's cytoplasm inside
+    if (s != sph::Species::plasma && s != sph::Species::cytoplasm) continue;
+    // unwrap next to the cell
+    const double px = x(0, 0) + scene_.box.wrap_delta(0, p.x[i] - x(0, 0));
+    const double py = x(1, 0) + scene_.box.wrap_delta(1, p.y[i] - x(1, 0));
+    const double pz = x(2, 0) + scene_.box.wrap_delta(2, p.z[i] - x(2, 0));
+    const bool in_box = px >= lo(0) && px <= hi(0) && py >= lo(1) && py <= hi(1) && pz >= lo(2) && pz <= hi(2);
+    if (own_cyt) n += !in_box || !q.inside(px, py, pz);
+    else if (in_box) n += q.inside(px, py, pz);
+  }
+  return n;
+}
+
+void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean) {
+  const auto& cells = *scene_.cells;
+  const auto& topo = cells.file().topo;
+  const double t = solver.time / ms;
+  const auto rates = solver.cell_volume_rates(cells.count());
+  // SPH content volume of each cell: its cytoplasm's sum of m / rho plus half its membrane's
+  std::vector<double> content(cells.count(), 0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.cell[i] < 0 || static_cast<size_t>(p.cell[i]) >= cells.count()) continue;
+    const auto s = static_cast<sph::Species>(p.species[i]);
+    const double w = s == sph::Species::cytoplasm ? 1.0 : s == sph::Species::membrane ? 0.5 : 0.0;
+    content[static_cast<size_t>(p.cell[i])] += w * p.m[i] / p.rho[i];
+  }
+  const bool first = tracks_.empty();
+  if (first) tracks_.assign(cells.count(), {});
+  for (size_t c = 0; c < cells.count(); ++c) {
+    const Points x = cells.positions(p, scene_.box, c);
+    Points vel(3, x.cols());
+    cells.velocities(p, c, vel);
+    const Eigen::Vector3d v = vel.rowwise().mean();
+    const double DI = scene_.channel ? deformation_index(x, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY())
+                                     : capillary_deformation_index(x, Eigen::Vector3d::UnitX());
+    const Eigen::Vector3d cen = volume_centroid(topo, x);
+    const double front = x.row(0).maxCoeff();
+    auto& tr = tracks_[c];
+    if (first) {
+      tr.x = cen(0);
+      tr.front = front;
+    }
+    // path tracking (unwrapped across the periodic seam), crossings interpolated between samples
+    const double x_new = tr.x + scene_.box.wrap_delta(0, cen(0) - tr.x);
+    const double f_new = tr.front + scene_.box.wrap_delta(0, front - tr.front);
+    if (tr.t_last >= 0) {
+      if (tr.t_narrowest < 0 && tr.x < scene_.section_x && x_new >= scene_.section_x)
+        tr.t_narrowest = crossing(tr.t_last, tr.x, t, x_new, scene_.section_x);
+      if (tr.t_outlet < 0 && tr.x < scene_.flow_length && x_new >= scene_.flow_length)
+        tr.t_outlet = crossing(tr.t_last, tr.x, t, x_new, scene_.flow_length);
+    }
+    tr.x = x_new;
+    tr.front = f_new;
+    tr.t_last = t;
+    const double V = enclosed_volume(topo, x);
+    CellRow row;
+    row.time = t;
+    row.cell = static_cast<int>(c) + 1;
+    row.centroid = cen;
+    row.velocity = v;
+    row.front = f_new;
+    row.DI = DI;
+    row.area_ratio = surface_area(topo, x) / cells.file().ref.A0;
+    row.volume_rest_ratio = V / cells.rest_volume();
+    row.volume_V0_ratio = V / cells.file().ref.V0;
+    row.content_ratio = content[c] / cells.rest_volume();
+    row.dV_continuity = rates[c].continuity * ms;
+    row.dV_diffusion_own = rates[c].diffusion_own * ms;
+    row.dV_diffusion_across = rates[c].diffusion_across * ms;
+    row.Eb_over_Kb = normalized_bending_energy(topo, x, cells.file().ref.rest_angle);
+    row.energy = cells.membrane(c).energies(x);
+    row.wrong_side = wrong_side_count(p, c, x);
+    rows_.push_back(std::move(row));
+  }
+  q_time_.push_back(t);
+  q_flow_.push_back(flow_rate_mean);
+  update_blocked(t, flow_rate_mean);
+}
+
+// The blocked test on the leading cell (README, Cells). Its unobstructed speed and the flow
+// rate are averaged from cells.reference_start until its front reaches the constriction; it is
+// blocked when, over the last window of cells.blocked_window cell diameters at that speed, its
+// front advanced less than cells.blocked_advance cell diameters and the window-mean flow rate
+// fell below cells.blocked_flow of the reference.
+void CellMonitor::update_blocked(double t, double flow_rate) {
+  const auto& cfg = scene_.cfg;
+  auto& lead = tracks_.front();
+  if (!ref_.done()) {
+    if (ref_.t0 < 0 && t >= cfg.real("cells.reference_start")) {
+      ref_.t0 = t;
+      ref_.x0 = lead.x;
+    }
+    if (ref_.t0 >= 0) {
+      ref_.q0 += flow_rate;
+      ref_.n += 1;
+    }
+    if (ref_.t0 >= 0 && lead.front >= x_constriction_ && t > ref_.t0) {
+      ref_.t1 = t;
+      ref_.x1 = lead.x;
+      ref_.speed = (ref_.x1 - ref_.x0) / (ref_.t1 - ref_.t0);
+      ref_.flow = ref_.q0 / ref_.n;
+    }
+    return;
+  }
+  if (lead.t_blocked >= 0 || lead.t_outlet >= 0 || !(ref_.speed > 0)) return;
+  const double window = cfg.real("cells.blocked_window") * diameter_ / ref_.speed;  // ms
+  const double t_start = t - window;
+  if (t_start < ref_.t1) return;
+  // the leading cell's front and the flow rate over the window
+  const size_t nc = scene_.cells->count();
+  double front_then = lead.front;
+  for (size_t k = 0; k < rows_.size(); k += nc)
+    if (rows_[k].time <= t_start) front_then = rows_[k].front;
+  double qsum = 0, qn = 0;
+  for (size_t k = 0; k < q_time_.size(); ++k)
+    if (q_time_[k] >= t_start) {
+      qsum += q_flow_[k];
+      qn += 1;
+    }
+  const bool stalled = lead.front - front_then < cfg.real("cells.blocked_advance") * diameter_;
+  const bool low_flow = qn > 0 && qsum / qn < cfg.real("cells.blocked_flow") * ref_.flow;
+  if (stalled && low_flow) lead.t_blocked = t;
+}
+
+bool CellMonitor::stop() const {
+  const std::string& w = scene_.cfg.string("run.stop_when");
+  if (w == "end_time" || tracks_.empty()) return false;
+  const auto& lead = tracks_.front();
+  if (w == "first_cell_at_narrowest")
+    return lead.t_narrowest >= 0 && lead.x >= scene_.section_x + scene_.cfg.real("run.stop_past_narrowest");
+  if (w == "first_cell_at_outlet") return lead.t_outlet >= 0;
+  if (w == "first_cell_blocked_or_at_outlet") return lead.t_outlet >= 0 || lead.t_blocked >= 0;
+  for (const auto& t : tracks_)  // cells_done
+    if (t.t_outlet < 0) return lead.t_blocked >= 0;
+  return true;
+}
+
+double CellMonitor::time_to_stop(double now_us) const {
+  const std::string& w = scene_.cfg.string("run.stop_when");
+  if (tracks_.empty() || rows_.size() < 2 * tracks_.size()) return -1;
+  // the leading cell's speed over the last two samples (um/ms)
+  const size_t nc = tracks_.size();
+  const CellRow& a = rows_[rows_.size() - 2 * nc];
+  const CellRow& b = rows_[rows_.size() - nc];
+  const double speed = b.time > a.time ? (b.front - a.front) / (b.time - a.time) : 0;
+  double target;
+  if (w == "first_cell_at_narrowest") target = scene_.section_x + scene_.cfg.real("run.stop_past_narrowest");
+  else if (w == "first_cell_at_outlet" || w == "first_cell_blocked_or_at_outlet") target = scene_.flow_length;
+  else return -1;
+  if (!(speed > 0)) return -1;
+  (void)now_us;
+  return std::max(0.0, target - tracks_.front().x) / speed * ms;
+}
+
+std::string CellMonitor::outcome(bool finished) const {
+  if (tracks_.empty()) return "running";
+  const auto& lead = tracks_.front();
+  if (lead.t_outlet >= 0) return "passed";
+  if (lead.t_blocked >= 0) return "blocked";
+  return finished ? "not passed by T_max" : "running";
+}
+
+void CellMonitor::write_tables(const std::string& dir, bool finished) const {
+  const auto& cells = *scene_.cells;
+  const auto& cols = cell_columns();
+  const std::vector<std::string> terms = rows_.empty() ? std::vector<std::string>{} : rows_.front().energy.names;
+  // CSV of every sample so far
+  {
+    std::ostringstream s;
+    s.precision(10);
+    s << "# flowsolver per-cell diagnostics; " << version_string() << "\n";
+    s << "# cell 1 is the one nearest the constriction; energies in J; centroid: enclosed-volume centroid; "
+         "V_rest = "
+      << cells.rest_volume() << " um^3 (rest shape), V0 = " << cells.file().ref.V0 << " um^3 (volume penalty)\n";
+    if (scene_.channel)
+      s << "# shear channel: shear rate " << scene_.shear_rate() * 1e6 << " 1/s, shear stress "
+        << scene_.shear_rate() * scene_.sph.species[0].mu / Pa << " Pa; DI = extent along x / extent along y\n";
+    for (size_t k = 0; k < cols.size(); ++k) s << (k ? "," : "") << cols[k].csv;
+    for (const auto& n : terms) s << ",E_" << n << "_J";
+    s << '\n';
+    for (const auto& r : rows_) {
+      for (size_t k = 0; k < cols.size(); ++k) s << (k ? "," : "") << cols[k].get(r);
+      for (double e : r.energy.values) s << ',' << e / J;
+      s << '\n';
+    }
+    io::write_text_file((fs::path(dir) / "cells.csv").string(), s.str());
+  }
+  const std::string result = outcome(finished);
+  {
+    std::ostringstream e;
+    e.precision(10);
+    e << "# flowsolver cell events (ms; -1: not yet); " << version_string() << "\n";
+    e << "# narrowest section at x = " << scene_.section_x << " um, outlet at x = " << scene_.flow_length
+      << " um (along the path), crossings interpolated between samples; leading cell: " << result
+      << "; reference speed " << ref_.speed / 1e3 << " m/s, flow rate " << ref_.flow << " um^3/ms\n";
+    e << "cell,x_path_um,t_narrowest_ms,t_outlet_ms,t_blocked_ms\n";
+    for (size_t c = 0; c < tracks_.size(); ++c)
+      e << c + 1 << ',' << tracks_[c].x << ',' << tracks_[c].t_narrowest << ',' << tracks_[c].t_outlet << ','
+        << tracks_[c].t_blocked << '\n';
+    io::write_text_file((fs::path(dir) / "cell_events.csv").string(), e.str());
+  }
+  {
+    io::AtomicFile af(fs::path(dir) / "cells.h5");
+    {
+      auto f = h5::File::create(af.tmp_path());
+      f.attr("program", std::string("flowsolver"));
+      f.attr("version", version_string());
+      f.attr("scene", scene_.cfg.to_toml());
+      f.attr("V_rest_um3", cells.rest_volume());
+      f.attr("V0_um3", cells.file().ref.V0);
+      if (scene_.channel) {  // S1: strain = shear rate x time
+        f.attr("shear_rate_per_s", scene_.shear_rate() * 1e6);
+        f.attr("shear_stress_Pa", scene_.shear_rate() * scene_.sph.species[0].mu / Pa);
+      }
+      auto g = f.create_group("cells");
+      for (const auto& col : cols) {
+        std::vector<double> v;
+        for (const auto& r : rows_) v.push_back(col.get(r));
+        g.write(col.name, v, 0, col.unit);
+      }
+      for (size_t k = 0; k < terms.size(); ++k) {
+        std::vector<double> v;
+        for (const auto& r : rows_) v.push_back(r.energy.values[k] / J);
+        g.write("energy_" + terms[k], v, 0, "J");
+      }
+      std::vector<double> tn, to, tb, xp;
+      for (const auto& tr : tracks_) {
+        tn.push_back(tr.t_narrowest);
+        to.push_back(tr.t_outlet);
+        tb.push_back(tr.t_blocked);
+        xp.push_back(tr.x);
+      }
+      auto ev = f.create_group("events");
+      ev.write("t_narrowest", tn, 0, "ms (-1: not yet)");
+      ev.write("t_outlet", to, 0, "ms (-1: not yet)");
+      ev.write("t_blocked", tb, 0, "ms (-1: not blocked)");
+      ev.write("x_path", xp, 0, "um");
+      ev.attr("outcome", result);
+      ev.attr("reference_speed_m_per_s", ref_.speed / 1e3);
+      ev.attr("reference_flow_rate_um3_per_ms", ref_.flow);
+      ev.attr("reference_end_ms", ref_.t1);
+    }
+    af.commit();
+  }
+}
+
+// The membranes of all cells in one surface file.
+void CellMonitor::write_shapes(const std::string& dir, const sph::ParticleSet& p, double time_ms) {
+  const auto& cells = *scene_.cells;
+  const auto& topo = cells.file().topo;
+  const long N = topo.num_nodes;
+  const long nc = static_cast<long>(cells.count());
+  Points x(3, N * nc);
+  std::vector<Triangle> tris;
+  std::vector<double> cid(N * nc), vel(3 * N * nc), frc(3 * N * nc), dens(N * nc);
+  for (long c = 0; c < nc; ++c) {
+    const Points xc = cells.positions(p, scene_.box, static_cast<size_t>(c));
+    Points vc(3, N), fc(3, N);
+    cells.velocities(p, static_cast<size_t>(c), vc);
+    cells.membrane(static_cast<size_t>(c)).forces(xc, fc);
+    const auto ed = cells.membrane(static_cast<size_t>(c)).node_energy_density(xc);
+    for (long n = 0; n < N; ++n) {
+      x.col(c * N + n) = xc.col(n);
+      cid[c * N + n] = static_cast<double>(c + 1);
+      for (int k = 0; k < 3; ++k) {
+        vel[3 * (c * N + n) + k] = vc(k, n);
+        frc[3 * (c * N + n) + k] = fc(k, n) / units::N;
+      }
+      dens[c * N + n] = ed[n] / J * 1e12;
+    }
+    for (auto t : topo.triangles)
+      tris.push_back({t[0] + static_cast<int>(c * N), t[1] + static_cast<int>(c * N), t[2] + static_cast<int>(c * N)});
+  }
+  const Topology all = Topology::from_triangles(static_cast<int>(N * nc), tris);
+  char name[64];
+  std::snprintf(name, sizeof name, "cells_%06zu.vtp", pvd_.size());
+  vtk::write_surface((fs::path(dir) / name).string(), all, x,
+                     {{"cell_id", 1, cid}, {"velocity_m_per_s", 3, vel}, {"force_N", 3, frc}, {"energy_density_J_per_m2", 1, dens}},
+                     {}, {version_string(), scene_.cfg.to_toml(), time_ms});
+  pvd_.push_back({time_ms, name});
+  vtk::write_pvd((fs::path(dir) / "cells.pvd").string(), pvd_);
+}
+
+void CellMonitor::save(const h5::Group& c) const {
+  const auto& cells = *scene_.cells;
+  std::vector<std::int64_t> ids;
+  for (size_t k = 0; k < cells.count(); ++k) ids.insert(ids.end(), cells.node_ids(k).begin(), cells.node_ids(k).end());
+  c.write("node_ids", ids, static_cast<size_t>(cells.nodes_per_cell()), "1");
+  std::vector<double> tr;
+  for (const auto& t : tracks_) tr.insert(tr.end(), {t.x, t.front, t.t_last, t.t_narrowest, t.t_outlet, t.t_blocked});
+  c.write("tracks", tr, kTrackWidth, "um, um, ms, ms, ms, ms");
+  c.write("reference", std::vector<double>{ref_.t0, ref_.x0, ref_.q0, ref_.n, ref_.t1, ref_.x1, ref_.speed, ref_.flow}, 0,
+          "ms, um, um^3/ms, 1, ms, um, um/ms, um^3/ms");
+  c.write("flow_rate", q_flow_, 0, "um^3/ms");
+  c.write("flow_rate_time", q_time_, 0, "ms");
+  // diagnostics so far: the cell columns, then the energy terms (J)
+  const auto& cols = cell_columns();
+  std::vector<double> rows;
+  std::string names;
+  for (const auto& r : rows_) {
+    for (const auto& col : cols) rows.push_back(col.get(r));
+    for (double e : r.energy.values) rows.push_back(e / J);
+  }
+  if (!rows_.empty())
+    for (const auto& n : rows_.front().energy.names) names += (names.empty() ? "" : ",") + n;
+  c.write("rows", rows, rows_.empty() ? 0 : cols.size() + rows_.front().energy.values.size(), "cells.h5 units");
+  c.attr("energy_names", names);
+  c.attr("pvd", pvd_to_string(pvd_));
+}
+
+void CellMonitor::load(const h5::Group& cg, const std::string& path) {
+  auto& cells = *scene_.cells;
+  std::vector<size_t> dims;
+  const auto ids = cg.read_int("node_ids", &dims);
+  const size_t per = static_cast<size_t>(cells.nodes_per_cell());
+  if (dims.size() != 2 || dims[1] != per || dims[0] != cells.count())
+    throw io::IoError(path + ": /cells/node_ids does not match the scene's cells");
+  std::vector<std::vector<std::int64_t>> v(dims[0]);
+  for (size_t c = 0; c < dims[0]; ++c) v[c].assign(ids.begin() + c * per, ids.begin() + (c + 1) * per);
+  cells.set_node_ids(std::move(v));
+  const auto tr = cg.read_double("tracks");
+  if (tr.size() != kTrackWidth * cells.count()) throw io::IoError(path + ": /cells/tracks does not match the scene's cells");
+  tracks_.clear();
+  for (size_t k = 0; k + kTrackWidth <= tr.size(); k += kTrackWidth)
+    tracks_.push_back({tr[k], tr[k + 1], tr[k + 2], tr[k + 3], tr[k + 4], tr[k + 5]});
+  const auto rf = cg.read_double("reference");
+  if (rf.size() != 8) throw io::IoError(path + ": /cells/reference must hold 8 values");
+  ref_ = {rf[0], rf[1], rf[2], rf[3], rf[4], rf[5], rf[6], rf[7]};
+  q_flow_ = cg.read_double("flow_rate");
+  q_time_ = cg.read_double("flow_rate_time");
+  if (q_flow_.size() != q_time_.size()) throw io::IoError(path + ": /cells/flow_rate and flow_rate_time differ in length");
+  std::vector<std::string> names;
+  {
+    std::istringstream ns(cg.attr_string("energy_names"));
+    std::string n;
+    while (std::getline(ns, n, ',')) names.push_back(n);
+  }
+  const auto rows = cg.read_double("rows");
+  const auto& cols = cell_columns();
+  const size_t w = cols.size() + names.size();
+  rows_.clear();
+  for (size_t k = 0; !names.empty() && k + w <= rows.size(); k += w) {
+    CellRow row{};
+    for (size_t i = 0; i < cols.size(); ++i) cols[i].set(row, rows[k + i]);
+    row.energy.names = names;
+    for (size_t i = 0; i < names.size(); ++i) row.energy.values.push_back(rows[k + cols.size() + i] * J);
+    rows_.push_back(row);
+  }
+  pvd_ = pvd_from_string(cg.attr_string("pvd"));
+}
+
+}  // namespace rbc::flow

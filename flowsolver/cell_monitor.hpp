@@ -1,0 +1,88 @@
+#pragma once
+// Per-cell diagnostics of a flowsolver run: the sampled rows (cells.csv / cells.h5), each
+// cell's track along the capillary (crossing times interpolated between samples), the
+// blocked / passed decision on the leading cell, the stop rules that depend on cells, and the
+// membranes' VTK series. The runner owns one when the scene has cells.
+#include <string>
+#include <vector>
+
+#include "rbc/h5.hpp"
+#include "rbc/membrane.hpp"
+#include "rbc/vtk_writer.hpp"
+#include "scene.hpp"
+
+namespace rbc::flow {
+
+struct CellRow {  // per-cell diagnostics at one sample
+  double time = 0;  // ms
+  int cell = 0;     // 1 = the leading cell
+  Eigen::Vector3d centroid{0, 0, 0}, velocity{0, 0, 0};  // enclosed-volume centroid (um); node mean velocity (m/s)
+  double front = 0;  // largest x of the nodes, unwrapped along the path (um)
+  double DI = 0, area_ratio = 0;
+  double volume_rest_ratio = 0;  // V / V_rest (the rest shape's enclosed volume)
+  double volume_V0_ratio = 0;    // V / V0 (the volume penalty's reference, 0.6 of the sphere's)
+  double content_ratio = 0;      // SPH volume of the contents (cytoplasm + half the membrane) / V_rest
+  double dV_continuity = 0, dV_diffusion_own = 0, dV_diffusion_across = 0;  // its rates (um^3/ms)
+  double Eb_over_Kb = 0;
+  EnergyBreakdown energy;
+  long wrong_side = 0;  // fluid particles on the wrong side of this membrane
+};
+
+struct CellTrack {          // per cell, along its path
+  double x = 0;             // centroid x unwrapped across the periodic seam (um)
+  double front = 0;         // front (largest node x), unwrapped likewise (um)
+  double t_last = -1;       // ms of the last sample (for interpolated crossings)
+  double t_narrowest = -1;  // ms when the centroid crossed the narrowest section (interpolated)
+  double t_outlet = -1;     // ms when the centroid reached x = L (interpolated)
+  double t_blocked = -1;    // ms when the blocked test first held (leading cell only)
+};
+
+// The leading cell's unobstructed reference, measured in the same run before the constriction.
+struct Reference {
+  double t0 = -1, x0 = 0, q0 = 0, n = 0;  // start of the averaging (ms, um), sum of flow rates, samples
+  double t1 = -1, x1 = 0;                 // its end: the front reached the constriction (ms, um)
+  double speed = 0, flow = 0;             // um/ms and the mean flow rate (um^3/ms) over it
+  bool done() const { return t1 >= 0; }
+};
+
+class CellMonitor {
+ public:
+  explicit CellMonitor(const Scene& scene);
+  // One sample of every cell at the current state; flow_rate_mean in um^3/ms.
+  void sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean);
+  // True when run.stop_when (a cells rule) is met.
+  bool stop() const;
+  // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.
+  double time_to_stop(double now_us) const;
+  // The leading cell's outcome so far: passed, blocked, or running (at the end of a run:
+  // "not passed by T_max").
+  std::string outcome(bool finished) const;
+  // cells.csv, cell_events.csv and cells.h5 (every sample so far, the events, the outcome).
+  void write_tables(const std::string& dir, bool finished) const;
+  // One cells_NNNNNN.vtp of the membranes now and its cells.pvd entry.
+  void write_shapes(const std::string& dir, const sph::ParticleSet& p, double time_ms);
+  // Checkpoint: node ids, tracks, reference, rows and the VTK series so far.
+  void save(const h5::Group& g) const;
+  void load(const h5::Group& g, const std::string& path);
+
+  const std::vector<CellRow>& rows() const { return rows_; }
+  const std::vector<CellTrack>& tracks() const { return tracks_; }
+  const Reference& reference() const { return ref_; }
+  double constriction_start() const { return x_constriction_; }
+  double cell_diameter() const { return diameter_; }
+
+ private:
+  long wrong_side_count(const sph::ParticleSet& p, size_t c, const Points& x) const;
+  void update_blocked(double t, double flow_rate);
+
+  const Scene& scene_;
+  std::vector<CellRow> rows_;
+  std::vector<CellTrack> tracks_;
+  Reference ref_;
+  std::vector<vtk::PvdEntry> pvd_;
+  std::vector<double> q_time_, q_flow_;  // flow rate at each sample (for the blocked window)
+  double x_constriction_ = 0;  // where the constriction begins (um)
+  double diameter_ = 0;        // the rest shape's largest extent (um)
+};
+
+}  // namespace rbc::flow

@@ -1,0 +1,240 @@
+// Cells that keep their volume and area in the flow, contents seeded as dense as the plasma,
+// and the blocked / passed decision on the leading cell (issue #9), at the quick preset.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "cells_support.hpp"
+#include "rbc/measures.hpp"
+#include "rbc/membrane_terms.hpp"
+#include "rbc/sph/kernel.hpp"
+#include "rbc/units.hpp"
+#include "runner.hpp"
+
+using namespace rbc;
+
+namespace {
+
+std::string tmpdir(const std::string& name) { return test::fresh_dir("rbc_volume_", name); }
+const std::string& membrane_file() { return test::quick_membrane_file(); }
+
+config::Config scene(std::vector<std::string> over) { return config::Config::load(flow::schema(), "", over); }
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// One cell (axis along x) in a straight periodic 10 um tube of length L at the S2 pressure
+// gradient (1000 Pa over 57.2 um).
+std::vector<std::string> tube(const std::string& dir, double L, double x) {
+  return {"capillary.length=" + num(L), "capillary.constriction_diameter=10", "capillary.constriction_x=" + num(L / 2),
+          "sph.dp=0.5", "cells.layout=single", "cells.center_x=" + num(x), "cells.membrane_file=" + membrane_file(),
+          "drive.inlet_pressure=" + num(1000.0 * L / 57.2), "run.vtk=false", "run.checkpoint_interval=0",
+          "run.progress_interval=60", "run.output_dir=" + dir};
+}
+
+struct Worst {
+  double V = 0, A = 0;  // largest |V/V_rest - 1|, |A/A0 - 1| over every sample
+  long wrong = 0;
+};
+Worst worst(const std::vector<flow::CellRow>& rows) {
+  Worst w;
+  for (const auto& r : rows) {
+    w.V = std::max(w.V, std::abs(r.volume_rest_ratio - 1));
+    w.A = std::max(w.A, std::abs(r.area_ratio - 1));
+    w.wrong = std::max(w.wrong, r.wrong_side);
+  }
+  return w;
+}
+
+}  // namespace
+
+// Issue #9, item 3: each cell's cytoplasm count x dp^3 equals the volume it stands for within
+// 1 % (masses within 1 % of rho dp^3), and cytoplasm and plasma start at the same kernel-sum
+// packing (sum_j V_j W_ij over every neighbour) within 1 %.
+TEST(CellVolume, ContentsSeededAsDenseAsThePlasma) {
+  std::ostringstream log;
+  flow::Runner r(scene(tube(tmpdir("seed"), 20, 8)), log);
+  const auto& cells = *r.scene().cells;
+  const auto& st = cells.seed_stats().at(0);
+  const double dp = r.scene().sph.dp;
+  std::printf("cytoplasm: %zu particles, count dp^3 / fill volume %.5f, mass / (rho dp^3) %.5f, clearance %.3f dp\n",
+              st.cytoplasm, st.cytoplasm * dp * dp * dp / st.fill_volume, st.mass_ratio, st.clearance / dp);
+  EXPECT_NEAR(st.cytoplasm * dp * dp * dp / st.fill_volume, 1.0, 0.01);
+  EXPECT_NEAR(st.mass_ratio, 1.0, 0.01);
+  // kernel-sum packing, brute force: cytoplasm against plasma particles away from walls and cells
+  const auto& p = r.particles();
+  const sph::Kernel W(r.scene().sph.kernel, r.scene().sph.h);
+  const double reach = 2 * r.scene().sph.h;
+  const Points x = cells.positions(p, r.scene().box, 0);
+  const Eigen::Vector3d c = volume_centroid(cells.file().topo, x);
+  double cyt = 0, pla = 0;
+  int ncyt = 0, npla = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const auto s = static_cast<sph::Species>(p.species[i]);
+    const double ri = std::hypot(p.y[i], p.z[i]);
+    const double dc = std::hypot(r.scene().box.wrap_delta(0, p.x[i] - c(0)), p.y[i] - c(1), p.z[i] - c(2));
+    const bool bulk_plasma = s == sph::Species::plasma && ri < 5.0 - 0.5 * dp - reach && dc > 4.0 + reach;
+    if (s != sph::Species::cytoplasm && !bulk_plasma) continue;
+    double sum = 0;
+    for (size_t j = 0; j < p.size(); ++j) {
+      const double dx = r.scene().box.wrap_delta(0, p.x[i] - p.x[j]), dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (d < reach) sum += p.m[j] / p.rho[j] * W.W(d);
+    }
+    (s == sph::Species::cytoplasm ? cyt : pla) += sum;
+    ++(s == sph::Species::cytoplasm ? ncyt : npla);
+  }
+  ASSERT_GT(ncyt, 100);
+  ASSERT_GT(npla, 100);
+  std::printf("kernel-sum packing: cytoplasm %.5f (%d), bulk plasma %.5f (%d)\n", cyt / ncyt, ncyt, pla / npla, npla);
+  EXPECT_NEAR((cyt / ncyt) / (pla / npla), 1.0, 0.01);
+}
+
+// Issue #9: one cell in a straight 10 um tube at the S2 pressure gradient for 0.2 ms keeps
+// |V/V_rest - 1| <= 0.5 % and |A/A0 - 1| <= 1 % at every sample, with no fluid particle on the
+// wrong side of its membrane. (Before the fix: V/V_rest 0.9065, 13 particles on the wrong side.)
+TEST(CellVolume, CellInStraightTubeKeepsVolumeAndArea) {
+  omp_set_num_threads(2);
+  std::ostringstream log;
+  auto v = tube(tmpdir("tube"), 20, 8);
+  v.push_back("run.end_time=0.2");
+  v.push_back("run.output_interval=0.02");
+  flow::Runner r(scene(v), log);
+  ASSERT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const Worst w = worst(r.cell_rows());
+  const auto& last = r.cell_rows().back();
+  std::printf("tube, 0.2 ms: V/V_rest %.4f (worst |dV| %.4f), A/A0 %.4f (worst %.4f), Vsph/V_rest %.4f, wrong side %ld, "
+              "moved %.2f um\n",
+              last.volume_rest_ratio, w.V, last.area_ratio, w.A, last.content_ratio, w.wrong,
+              last.centroid(0) - r.cell_rows().front().centroid(0));
+  EXPECT_LE(w.V, 0.005);
+  EXPECT_LE(w.A, 0.01);
+  EXPECT_EQ(w.wrong, 0);
+  EXPECT_GT(last.centroid(0) - r.cell_rows().front().centroid(0), 5.0);  // it did flow
+}
+
+namespace {
+
+// One cell pushed by 1000 Pa through a short periodic capillary (d_i = 10 um) with a
+// constriction of diameter d_c (corner radius d_i - d_c, the S6 default), until it reaches the
+// outlet or is found blocked.
+struct Stenosis {
+  std::string outcome;
+  double t_outlet, t_blocked, ref_speed;
+  Worst w;
+  long nodes_in_wall;
+};
+Stenosis stenosis(const std::string& name, double d_c, double L, double throat, double t_max) {
+  omp_set_num_threads(2);
+  std::ostringstream log;
+  const std::vector<std::string> v = {
+      "capillary.length=" + num(L), "capillary.constriction_diameter=" + num(d_c),
+      "capillary.corner_radius=" + num(10.0 - d_c), "capillary.constriction_x=" + num(throat), "sph.dp=0.5",
+      "cells.layout=single", "cells.center_x=5", "cells.membrane_file=" + membrane_file(),
+      "drive.inlet_pressure=1000", "run.end_time=" + num(t_max), "run.output_interval=0.02",
+      "run.stop_when=first_cell_blocked_or_at_outlet", "run.vtk=false", "run.checkpoint_interval=0",
+      "run.progress_interval=60", "run.output_dir=" + tmpdir(name)};
+  flow::Runner r(scene(v), log);
+  EXPECT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const Points x = r.scene().cells->positions(r.particles(), r.scene().box, 0);
+  long in_wall = 0;
+  for (long n = 0; n < x.cols(); ++n) {
+    const double px = r.scene().box.wrap_position(0, x(0, n));
+    in_wall += !r.scene().query->inside(px, x(1, n), x(2, n));
+  }
+  const auto& tr = r.cell_tracks().front();
+  const Stenosis s{r.monitor()->outcome(true), tr.t_outlet, tr.t_blocked, r.monitor()->reference().speed,
+                   worst(r.cell_rows()), in_wall};
+  std::printf("d_c %.1f um: %s (t_outlet %.4f ms, t_blocked %.4f ms, v_ref %.4f m/s), worst |V/V_rest - 1| %.4f, "
+              "|A/A0 - 1| %.4f, wrong side %ld, nodes in the wall %ld\n",
+              d_c, s.outcome.c_str(), s.t_outlet, s.t_blocked, s.ref_speed / 1e3, s.w.V, s.w.A, s.w.wrong, in_wall);
+  return s;
+}
+
+}  // namespace
+
+// Issue #9: a cell that keeps its area and volume cannot pass a stenosis narrower than its
+// geometric passage limit (the narrowest spherocylinder holding A0 and V_rest, 2.7 um for this
+// cell): at d_c = 2.5 um (5 particles across at dp 0.5) it is declared blocked, keeping V and A,
+// with no particle crossing its membrane and no node in the wall.
+TEST(CellOutcome, NarrowerThanPassageLimitIsBlocked) {
+  const auto file = read_membrane_file(membrane_file());
+  const double limit = passage_limit_diameter(file.ref.A0, enclosed_volume(file.topo, file.rest));
+  std::printf("passage limit of the quick cell: %.3f um\n", limit);
+  ASSERT_GT(limit, 2.5);
+  const Stenosis s = stenosis("block", 2.5, 30, 17, 0.6);
+  EXPECT_EQ(s.outcome, "blocked");
+  EXPECT_LT(s.t_outlet, 0);
+  EXPECT_LE(s.w.V, 0.01);
+  EXPECT_LE(s.w.A, 0.02);
+  EXPECT_EQ(s.w.wrong, 0);
+  EXPECT_EQ(s.nodes_in_wall, 0);
+}
+
+// ... and the same cell through d_c = 8.4 um passes and reports its outlet time.
+TEST(CellOutcome, WideStenosisIsPassed) {
+  const Stenosis s = stenosis("pass", 8.4, 24, 15, 0.5);
+  EXPECT_EQ(s.outcome, "passed");
+  EXPECT_GT(s.t_outlet, 0);
+  EXPECT_LT(s.t_blocked, 0);
+  EXPECT_LE(s.w.V, 0.01);
+  EXPECT_LE(s.w.A, 0.02);
+  EXPECT_EQ(s.w.wrong, 0);
+  EXPECT_EQ(s.nodes_in_wall, 0);
+}
+
+// Issue #9: S2 at the quick preset (five cells, d_c = 6.8 um, 1000 Pa) until the 1st cell's
+// centre is 10 um past the narrowest point: every cell keeps |V/V_rest - 1| <= 1 % and
+// |A/A0 - 1| <= 2 %, no particle on the wrong side of a membrane, and the mean plasma density
+// drifts by less than 0.1 %. (Before the fix: the leading cell at 0.923 already at the
+// narrowest point.) Label slow.
+TEST(CellVolumeS2, QuickS2KeepsEveryCellsVolume) {
+  omp_set_num_threads(2);
+  std::ostringstream log;
+  const auto cfg = config::Config::load(
+      flow::schema(), std::string(RBC_SOURCE_DIR) + "/pipelines/configs/s2_quick.toml",
+      {"cells.membrane_file=" + membrane_file(), "run.stop_past_narrowest=10", "run.vtk=false",
+       "run.checkpoint_interval=0", "run.progress_interval=60", "run.output_dir=" + tmpdir("s2")});
+  flow::Runner r(cfg, log);
+  const auto plasma_density = [&] {
+    double s = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < r.particles().size(); ++i)
+      if (r.particles().species[i] == static_cast<std::uint8_t>(sph::Species::plasma)) {
+        s += r.particles().rho[i];
+        ++n;
+      }
+    return s / static_cast<double>(n);
+  };
+  const double rho0 = plasma_density();
+  ASSERT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const double drift = plasma_density() / rho0 - 1;
+  const auto& tr = r.cell_tracks().front();
+  ASSERT_GE(tr.t_narrowest, 0);
+  EXPECT_GE(tr.x, r.scene().section_x + 10.0);
+  Worst w;
+  for (int c = 1; c <= 5; ++c) {
+    std::vector<flow::CellRow> rows;
+    for (const auto& row : r.cell_rows())
+      if (row.cell == c) rows.push_back(row);
+    const Worst wc = worst(rows);
+    std::printf("S2 quick, cell %d: worst |V/V_rest - 1| %.4f, |A/A0 - 1| %.4f, wrong side %ld; final V/V_rest %.4f\n", c,
+                wc.V, wc.A, wc.wrong, rows.back().volume_rest_ratio);
+    w.V = std::max(w.V, wc.V);
+    w.A = std::max(w.A, wc.A);
+    w.wrong = std::max(w.wrong, wc.wrong);
+  }
+  std::printf("S2 quick: 1st cell at the narrowest point at %.4f ms, run to %.4f ms; plasma density drift %.2e\n",
+              tr.t_narrowest, r.solver().time / units::ms, drift);
+  EXPECT_LE(w.V, 0.01);
+  EXPECT_LE(w.A, 0.02);
+  EXPECT_EQ(w.wrong, 0);
+  EXPECT_LT(std::abs(drift), 1e-3);
+}
