@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 #include "rbc/io.hpp"
 #include "rbc/measures.hpp"
@@ -86,14 +87,91 @@ constexpr int kTrackWidth = 6;  // values per track in the checkpoint
 
 }  // namespace
 
-CellMonitor::CellMonitor(const Scene& scene) : scene_(scene) {
-  const auto& cells = *scene.cells;
-  const Points& rest = cells.file().rest;
-  diameter_ = 0;
-  for (int a = 0; a < 3; ++a) diameter_ = std::max(diameter_, rest.row(a).maxCoeff() - rest.row(a).minCoeff());
-  // where the wall starts to narrow: the capillary's first transition, else the section
-  x_constriction_ = scene.profile ? scene.profile->narrow_start() - scene.profile->transition_in_length() : scene.section_x;
+namespace {
+
+double largest_extent(const Points& x) {
+  double d = 0;
+  for (int a = 0; a < 3; ++a) d = std::max(d, x.row(a).maxCoeff() - x.row(a).minCoeff());
+  return d;
 }
+
+BlockedRule blocked_rule(const config::Config& cfg) {
+  return {cfg.real("cells.reference_start"), cfg.real("cells.blocked_window"), cfg.real("cells.blocked_advance"),
+          cfg.real("cells.blocked_flow")};
+}
+
+// where the wall starts to narrow: the capillary's first transition, else the section
+double constriction_start(const Scene& sc) {
+  return sc.profile ? sc.profile->narrow_start() - sc.profile->transition_in_length() : sc.section_x;
+}
+
+}  // namespace
+
+void BlockedTest::add(double t, double x, double front, double flow) {
+  if (!ref_.done()) {
+    if (ref_.t0 < 0 && t >= rule_.reference_start) {
+      ref_.t0 = t;
+      ref_.x0 = x;
+    }
+    if (ref_.t0 < 0) return;
+    ref_.q0 += flow;
+    ref_.n += 1;
+    if (front >= x_constriction_ && t > ref_.t0) {
+      ref_.t1 = t;
+      ref_.x1 = x;
+      ref_.speed = (ref_.x1 - ref_.x0) / (ref_.t1 - ref_.t0);
+      ref_.flow = ref_.q0 / ref_.n;
+    }
+    if (!ref_.done()) return;
+  }
+  t_.push_back(t);
+  front_.push_back(front);
+  x_.push_back(x);
+  flow_.push_back(flow);
+  if (t_blocked_ >= 0 || !(ref_.speed > 0)) return;
+  const double window = rule_.window * diameter_ / ref_.speed;  // ms
+  const double t_start = t - window;
+  if (t_start < ref_.t1) return;
+  // the front at the window's start, and the mean flow rate over the window
+  size_t k0 = 0;
+  while (k0 + 1 < t_.size() && t_[k0 + 1] <= t_start) ++k0;
+  double qsum = 0, qn = 0;
+  for (size_t k = k0; k < t_.size(); ++k) {
+    qsum += flow_[k];
+    qn += 1;
+  }
+  // neither its front nor its centre advanced (a cell that pushes a tongue into a narrow neck
+  // stalls at the front while its body still flows in)
+  const bool stalled = std::max(front - front_[k0], x - x_[k0]) < rule_.advance * diameter_;
+  const bool low_flow = qsum / qn < rule_.flow * ref_.flow;
+  if (stalled && low_flow) t_blocked_ = t;
+}
+
+std::vector<double> BlockedTest::state() const {
+  std::vector<double> s = {ref_.t0, ref_.x0, ref_.q0, ref_.n, ref_.t1, ref_.x1, ref_.speed, ref_.flow, t_blocked_};
+  for (size_t k = 0; k < t_.size(); ++k) s.insert(s.end(), {t_[k], front_[k], x_[k], flow_[k]});
+  return s;
+}
+
+void BlockedTest::restore(const std::vector<double>& s) {
+  if (s.size() < 9 || (s.size() - 9) % 4 != 0) throw std::invalid_argument("blocked-test state of the wrong length");
+  ref_ = {s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]};
+  t_blocked_ = s[8];
+  t_.clear();
+  front_.clear();
+  x_.clear();
+  flow_.clear();
+  for (size_t k = 9; k < s.size(); k += 4) {
+    t_.push_back(s[k]);
+    front_.push_back(s[k + 1]);
+    x_.push_back(s[k + 2]);
+    flow_.push_back(s[k + 3]);
+  }
+}
+
+CellMonitor::CellMonitor(const Scene& scene)
+    : scene_(scene),
+      blocked_(blocked_rule(scene.cfg), largest_extent(scene.cells->file().rest), constriction_start(scene)) {}
 
 long CellMonitor::wrong_side_count(const sph::ParticleSet& p, size_t c, const Points& x) const {
   const auto& cells = *scene_.cells;
@@ -122,14 +200,7 @@ void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, dou
   const auto& topo = cells.file().topo;
   const double t = solver.time / ms;
   const auto rates = solver.cell_volume_rates(cells.count());
-  // SPH content volume of each cell: its cytoplasm's sum of m / rho plus half its membrane's
-  std::vector<double> content(cells.count(), 0.0);
-  for (size_t i = 0; i < p.size(); ++i) {
-    if (p.cell[i] < 0 || static_cast<size_t>(p.cell[i]) >= cells.count()) continue;
-    const auto s = static_cast<sph::Species>(p.species[i]);
-    const double w = s == sph::Species::cytoplasm ? 1.0 : s == sph::Species::membrane ? 0.5 : 0.0;
-    content[static_cast<size_t>(p.cell[i])] += w * p.m[i] / p.rho[i];
-  }
+  const std::vector<double> content = cells.content_volumes(p);
   const bool first = tracks_.empty();
   if (first) tracks_.assign(cells.count(), {});
   for (size_t c = 0; c < cells.count(); ++c) {
@@ -178,54 +249,11 @@ void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, dou
     row.wrong_side = wrong_side_count(p, c, x);
     rows_.push_back(std::move(row));
   }
-  q_time_.push_back(t);
-  q_flow_.push_back(flow_rate_mean);
-  update_blocked(t, flow_rate_mean);
-}
-
-// The blocked test on the leading cell (README, Cells). Its unobstructed speed and the flow
-// rate are averaged from cells.reference_start until its front reaches the constriction; it is
-// blocked when, over the last window of cells.blocked_window cell diameters at that speed, its
-// front advanced less than cells.blocked_advance cell diameters and the window-mean flow rate
-// fell below cells.blocked_flow of the reference.
-void CellMonitor::update_blocked(double t, double flow_rate) {
-  const auto& cfg = scene_.cfg;
-  auto& lead = tracks_.front();
-  if (!ref_.done()) {
-    if (ref_.t0 < 0 && t >= cfg.real("cells.reference_start")) {
-      ref_.t0 = t;
-      ref_.x0 = lead.x;
-    }
-    if (ref_.t0 >= 0) {
-      ref_.q0 += flow_rate;
-      ref_.n += 1;
-    }
-    if (ref_.t0 >= 0 && lead.front >= x_constriction_ && t > ref_.t0) {
-      ref_.t1 = t;
-      ref_.x1 = lead.x;
-      ref_.speed = (ref_.x1 - ref_.x0) / (ref_.t1 - ref_.t0);
-      ref_.flow = ref_.q0 / ref_.n;
-    }
-    return;
+  // the blocked test on the leading cell (capillaries and surfaces, not the shear channel)
+  if (!scene_.channel) {
+    blocked_.add(t, tracks_.front().x, tracks_.front().front, flow_rate_mean);
+    tracks_.front().t_blocked = blocked_.t_blocked();
   }
-  if (lead.t_blocked >= 0 || lead.t_outlet >= 0 || !(ref_.speed > 0)) return;
-  const double window = cfg.real("cells.blocked_window") * diameter_ / ref_.speed;  // ms
-  const double t_start = t - window;
-  if (t_start < ref_.t1) return;
-  // the leading cell's front and the flow rate over the window
-  const size_t nc = scene_.cells->count();
-  double front_then = lead.front;
-  for (size_t k = 0; k < rows_.size(); k += nc)
-    if (rows_[k].time <= t_start) front_then = rows_[k].front;
-  double qsum = 0, qn = 0;
-  for (size_t k = 0; k < q_time_.size(); ++k)
-    if (q_time_[k] >= t_start) {
-      qsum += q_flow_[k];
-      qn += 1;
-    }
-  const bool stalled = lead.front - front_then < cfg.real("cells.blocked_advance") * diameter_;
-  const bool low_flow = qn > 0 && qsum / qn < cfg.real("cells.blocked_flow") * ref_.flow;
-  if (stalled && low_flow) lead.t_blocked = t;
 }
 
 bool CellMonitor::stop() const {
@@ -298,7 +326,7 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
     e << "# flowsolver cell events (ms; -1: not yet); " << version_string() << "\n";
     e << "# narrowest section at x = " << scene_.section_x << " um, outlet at x = " << scene_.flow_length
       << " um (along the path), crossings interpolated between samples; leading cell: " << result
-      << "; reference speed " << ref_.speed / 1e3 << " m/s, flow rate " << ref_.flow << " um^3/ms\n";
+      << "; reference speed " << reference().speed / 1e3 << " m/s, flow rate " << reference().flow << " um^3/ms\n";
     e << "cell,x_path_um,t_narrowest_ms,t_outlet_ms,t_blocked_ms\n";
     for (size_t c = 0; c < tracks_.size(); ++c)
       e << c + 1 << ',' << tracks_[c].x << ',' << tracks_[c].t_narrowest << ',' << tracks_[c].t_outlet << ','
@@ -342,9 +370,9 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
       ev.write("t_blocked", tb, 0, "ms (-1: not blocked)");
       ev.write("x_path", xp, 0, "um");
       ev.attr("outcome", result);
-      ev.attr("reference_speed_m_per_s", ref_.speed / 1e3);
-      ev.attr("reference_flow_rate_um3_per_ms", ref_.flow);
-      ev.attr("reference_end_ms", ref_.t1);
+      ev.attr("reference_speed_m_per_s", reference().speed / 1e3);
+      ev.attr("reference_flow_rate_um3_per_ms", reference().flow);
+      ev.attr("reference_end_ms", reference().t1);
     }
     af.commit();
   }
@@ -395,10 +423,8 @@ void CellMonitor::save(const h5::Group& c) const {
   std::vector<double> tr;
   for (const auto& t : tracks_) tr.insert(tr.end(), {t.x, t.front, t.t_last, t.t_narrowest, t.t_outlet, t.t_blocked});
   c.write("tracks", tr, kTrackWidth, "um, um, ms, ms, ms, ms");
-  c.write("reference", std::vector<double>{ref_.t0, ref_.x0, ref_.q0, ref_.n, ref_.t1, ref_.x1, ref_.speed, ref_.flow}, 0,
-          "ms, um, um^3/ms, 1, ms, um, um/ms, um^3/ms");
-  c.write("flow_rate", q_flow_, 0, "um^3/ms");
-  c.write("flow_rate_time", q_time_, 0, "ms");
+  c.write("blocked_test", blocked_.state(), 0, "reference (ms, um, um^3/ms, 1, ms, um, um/ms, um^3/ms), t_blocked ms, "
+          "then (t ms, front um, centroid um, flow rate um^3/ms) per sample");
   // diagnostics so far: the cell columns, then the energy terms (J)
   const auto& cols = cell_columns();
   std::vector<double> rows;
@@ -429,12 +455,11 @@ void CellMonitor::load(const h5::Group& cg, const std::string& path) {
   tracks_.clear();
   for (size_t k = 0; k + kTrackWidth <= tr.size(); k += kTrackWidth)
     tracks_.push_back({tr[k], tr[k + 1], tr[k + 2], tr[k + 3], tr[k + 4], tr[k + 5]});
-  const auto rf = cg.read_double("reference");
-  if (rf.size() != 8) throw io::IoError(path + ": /cells/reference must hold 8 values");
-  ref_ = {rf[0], rf[1], rf[2], rf[3], rf[4], rf[5], rf[6], rf[7]};
-  q_flow_ = cg.read_double("flow_rate");
-  q_time_ = cg.read_double("flow_rate_time");
-  if (q_flow_.size() != q_time_.size()) throw io::IoError(path + ": /cells/flow_rate and flow_rate_time differ in length");
+  try {
+    blocked_.restore(cg.read_double("blocked_test"));
+  } catch (const std::invalid_argument& e) {
+    throw io::IoError(path + ": /cells/blocked_test: " + e.what());
+  }
   std::vector<std::string> names;
   {
     std::istringstream ns(cg.attr_string("energy_names"));

@@ -45,6 +45,35 @@ struct Reference {
   bool done() const { return t1 >= 0; }
 };
 
+// The blocked test on the leading cell (README, Cells), fed one sample at a time. The
+// reference speed and flow rate are averaged from `reference_start` until the cell's front
+// reaches the constriction; the cell is blocked when, over the last window of `window` cell
+// diameters at the reference speed, neither its front nor its centre advanced `advance` cell
+// diameters and the window-mean flow rate is below `flow` times the reference.
+struct BlockedRule {
+  double reference_start = 0.03;  // ms
+  double window = 1.0, advance = 0.1, flow = 0.5;
+};
+class BlockedTest {
+ public:
+  BlockedTest(BlockedRule rule, double diameter, double x_constriction)
+      : rule_(rule), diameter_(diameter), x_constriction_(x_constriction) {}
+  // One sample: time (ms), centroid and front along the path (um), mean flow rate (um^3/ms).
+  void add(double t, double x, double front, double flow);
+  double t_blocked() const { return t_blocked_; }  // ms; -1: not (yet) blocked
+  const Reference& reference() const { return ref_; }
+  // Checkpoint: the state as one array, and back.
+  std::vector<double> state() const;
+  void restore(const std::vector<double>& s);
+
+ private:
+  BlockedRule rule_;
+  double diameter_, x_constriction_;
+  Reference ref_;
+  double t_blocked_ = -1;
+  std::vector<double> t_, front_, x_, flow_;  // the samples since the reference ended
+};
+
 class CellMonitor {
  public:
   explicit CellMonitor(const Scene& scene);
@@ -67,22 +96,16 @@ class CellMonitor {
 
   const std::vector<CellRow>& rows() const { return rows_; }
   const std::vector<CellTrack>& tracks() const { return tracks_; }
-  const Reference& reference() const { return ref_; }
-  double constriction_start() const { return x_constriction_; }
-  double cell_diameter() const { return diameter_; }
+  const Reference& reference() const { return blocked_.reference(); }
 
  private:
   long wrong_side_count(const sph::ParticleSet& p, size_t c, const Points& x) const;
-  void update_blocked(double t, double flow_rate);
 
   const Scene& scene_;
   std::vector<CellRow> rows_;
   std::vector<CellTrack> tracks_;
-  Reference ref_;
+  BlockedTest blocked_;  // on the leading cell
   std::vector<vtk::PvdEntry> pvd_;
-  std::vector<double> q_time_, q_flow_;  // flow rate at each sample (for the blocked window)
-  double x_constriction_ = 0;  // where the constriction begins (um)
-  double diameter_ = 0;        // the rest shape's largest extent (um)
 };
 
 }  // namespace rbc::flow

@@ -92,22 +92,23 @@ const config::Schema& schema() {
     real("cells.clearance", 0.0, "",
          "Plasma and cytoplasm are kept this many dp away from a membrane (0: chosen per cell so that its "
          "cytoplasm count x dp^3 equals V_rest minus the membrane's inner half-shell).", non_negative());
-    real("cells.contact_strength", 0.05, "",
+    real("cells.contact_strength", 0.2, "",
          "Contact force between a membrane node and any particle of another material or cell, and the wall: "
          "a = strength c^2 / dp (m_j / (rho_plasma dp^3)) (1 - r / r_c)^2 along r_ij (0: off).", non_negative());
     real("cells.volume_coupling", 1.0, "",
          "Stiffness K of the coupling of each membrane's enclosed volume V to the SPH volume V_c of its contents "
          "(cytoplasm + half the membrane particles), E = K/2 ((V - V_c)/V_c)^2 V_c, in units of the cytoplasm's "
          "bulk modulus rho c^2 (0: off).", non_negative());
-    real("cells.contact_range", 0.5, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
+    real("cells.contact_range", 0.75, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
     real("cells.contact_range_wall", 1.0, "", "r_c of the contact force with wall particles, in dp.");
-    real("cells.reference_start", 0.005, "ms",
-         "Blocked test: the leading cell's unobstructed speed and the flow rate are averaged from this time until "
-         "its front (largest node x) reaches the start of the constriction.", non_negative());
+    real("cells.reference_start", 0.03, "ms",
+         "Blocked test: the leading cell's unobstructed speed and the flow rate are averaged from this time (after "
+         "the flow has developed from rest: the viscous time a^2/nu of a 10 um tube is 0.025 ms) until its front "
+         "(largest node x) reaches the start of the constriction.", non_negative());
     real("cells.blocked_window", 1.0, "",
          "Blocked test: window length in cell diameters at the reference speed (diameter / speed).");
     real("cells.blocked_advance", 0.1, "",
-         "Blocked test: the front advanced less than this many cell diameters over the window ...");
+         "Blocked test: neither the front nor the centre advanced this many cell diameters over the window ...");
     real("cells.blocked_flow", 0.5, "", "... and the window-mean flow rate is below this fraction of the reference.");
     s.add({"run.stop_when", Type::string, std::string("end_time"), "",
            "Stop at run.end_time, or earlier: when the 1st cell's centre reaches the narrowest section, or the "

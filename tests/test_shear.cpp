@@ -73,7 +73,7 @@ TEST(ShearFlow, S1QuickHigherStressDeformsMore) {
   };
   const Result lo = run(5.0), hi = run(10.0);
   std::printf("S1 quick, strain %.3f: DI(5 Pa) %.4f, DI(10 Pa) %.4f, gap %.4f (margin %.4f); A/A0 %.4f / %.4f, "
-              "V/V0 %.4f / %.4f\n", hi.strain, lo.DI, hi.DI, hi.DI - lo.DI, kMargin, lo.area, hi.area, lo.volume, hi.volume);
+              "V/V_rest %.4f / %.4f\n", hi.strain, lo.DI, hi.DI, hi.DI - lo.DI, kMargin, lo.area, hi.area, lo.volume, hi.volume);
   // the run stops at the first step that reaches the end: within one step (shear rate x dt
   // = 5.5e-5 at 5 Pa, 1.1e-4 at 10 Pa)
   EXPECT_NEAR(lo.strain, 3.0, 2e-4);
@@ -82,5 +82,6 @@ TEST(ShearFlow, S1QuickHigherStressDeformsMore) {
   for (const Result& r : {lo, hi}) {
     EXPECT_EQ(r.wrong_side, 0);
     EXPECT_LT(std::abs(r.area - 1.0), 0.01);
+    EXPECT_LT(std::abs(r.volume - 1.0), 0.01);  // issue #9 (before: 0.961 at 10 Pa)
   }
 }

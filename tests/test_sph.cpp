@@ -256,3 +256,71 @@ TEST_P(Precision, PeriodicBoxMomentumConservedWithoutWalls) {
   const double tol = GetParam() ? 1e-5 : 1e-12;
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(P1[a], P0[a], tol * scale) << "axis " << a;
 }
+
+// Issue #9: the density diffusion acts only within one group (plasma; one cell's cytoplasm;
+// one membrane), and the membrane contact force acts between a membrane node and any other
+// group, a_i = eps c^2 / dp m_j / (rho_plasma dp^3) (1 - r / r_c)^2 r_ij / r, equal and
+// opposite. A cluster of particles of four groups at rest with random densities: the solver's
+// accelerations and density rates against a brute-force evaluation of the pressure, contact
+// and diffusion terms (the viscous and continuity terms vanish at rest), and total momentum.
+TEST_P(Precision, DiffusionWithinGroupsAndMembraneContact) {
+  ParticleSet p;
+  const double dp = 0.5;
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> pos(9.0, 11.0), dev(-0.01, 0.01);
+  struct Kind { Species s; int cell; };
+  const Kind kinds[] = {{Species::plasma, -1}, {Species::cytoplasm, 0}, {Species::membrane, 0}, {Species::membrane, 1}};
+  auto prm = params(dp, 0.0, 10.0);
+  prm.species[int(Species::cytoplasm)].rho0 = 1.05;
+  prm.species[int(Species::membrane)].rho0 = 1.098;
+  prm.contact = 0.2;
+  prm.contact_range = 0.75;
+  for (int k = 0; k < 48; ++k) {
+    const Kind kd = kinds[k % 4];
+    const double rho0 = prm.species[int(kd.s)].rho0;
+    p.add(pos(gen), pos(gen), pos(gen), kd.s, rho0 * dp * dp * dp, rho0 * (1 + dev(gen)));
+    p.cell.back() = kd.cell;
+  }
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {20, 20, 20};
+  box.periodic = {true, true, true};
+  flow::SphSolver s(p, box, with_precision(prm));
+  s.initialize(false);  // sorts the particles and computes the rates
+  const Kernel W(prm.kernel, prm.h);
+  const double K = prm.contact * prm.c * prm.c / (dp * prm.species[0].rho0 * dp * dp * dp);
+  const double rc = prm.contact_range * dp, diff = 2 * prm.delta * prm.h * prm.c;
+  double scale = 0, rscale = 0, across = 0;
+  std::array<double, 3> P{0, 0, 0};
+  for (size_t i = 0; i < p.size(); ++i) {
+    const int gi = flow::SphSolver::diffusion_group(p.species[i], p.cell[i]);
+    double a[3] = {0, 0, 0}, dr = 0;
+    const double pi = prm.c * prm.c * (p.rho[i] - prm.species[p.species[i]].rho0);
+    for (size_t j = 0; j < p.size(); ++j) {
+      if (j == i) continue;
+      const double d[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const int gj = flow::SphSolver::diffusion_group(p.species[j], p.cell[j]);
+      const double pj = prm.c * prm.c * (p.rho[j] - prm.species[p.species[j]].rho0);
+      const double F = W.grad_factor(r);
+      const bool touch = gi != gj && (gi < 0 || gj < 0);
+      const double fc = touch && r < rc ? K * (1 - r / rc) * (1 - r / rc) / r : 0.0;
+      for (int ax = 0; ax < 3; ++ax) a[ax] += p.m[j] * (fc - (pi / (p.rho[i] * p.rho[i]) + pj / (p.rho[j] * p.rho[j])) * F) * d[ax];
+      const double ddev = (p.rho[j] - prm.species[p.species[j]].rho0) - (p.rho[i] - prm.species[p.species[i]].rho0);
+      if (gi == gj) dr -= p.m[j] / p.rho[j] * diff * ddev * F;
+      else if (F != 0 && ddev != 0) across += 1;  // a pair the old rule would have diffused across
+      scale = std::max(scale, std::abs(p.m[j] * fc * r));
+    }
+    const double got[3] = {p.ax[i], p.ay[i], p.az[i]};
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_NEAR(got[ax], a[ax], (GetParam() ? 2e-4 : 1e-10) * (std::abs(a[ax]) + 1.0)) << "particle " << i << " axis " << ax;
+      P[ax] += p.m[i] * got[ax];
+    }
+    EXPECT_NEAR(p.drho[i], dr, (GetParam() ? 2e-4 : 1e-10) * (std::abs(dr) + 1e-3)) << "particle " << i;
+    rscale = std::max(rscale, std::abs(dr));
+  }
+  EXPECT_GT(scale, 0.0);   // some contact pairs were in range
+  EXPECT_GT(across, 0.0);  // and some pairs of different groups
+  EXPECT_GT(rscale, 0.0);
+  for (int ax = 0; ax < 3; ++ax) EXPECT_NEAR(P[ax], 0.0, (GetParam() ? 1e-4 : 1e-10) * scale * p.size());
+}
