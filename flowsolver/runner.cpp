@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -158,9 +159,15 @@ void Runner::write_series() {
 void Runner::write_outputs() {
   const size_t esc = escaped_count();
   if (esc > 0) {
+    std::array<size_t, sph::kNumSpecies> by{};
+    for (size_t i = 0; i < particles_.size(); ++i)
+      if (!particles_.is_wall(i) && scene_.escaped(particles_.x[i], particles_.y[i], particles_.z[i]))
+        ++by[particles_.species[i]];
     std::ostringstream s;
     s << "step " << solver_->steps << " (t = " << solver_->time / ms << " ms): " << esc
-      << " fluid particles escaped the walls";
+      << " fluid particles escaped the walls (";
+    for (int k = 0; k < 3; ++k) s << (k ? ", " : "") << by[k] << ' ' << sph::species_name(static_cast<sph::Species>(k));
+    s << ")";
     message_ = s.str();
   }
   if (monitor_) {

@@ -102,8 +102,9 @@ struct WendlandKern {
   T inv_h, c, w0;
   explicit WendlandKern(const sph::Kernel& k)
       : inv_h(T(1.0 / k.h())), c(T(k.grad_factor(0.0))), w0(T(k.W(0.0))) {}
-  T grad(T r2) const {
-    const T t = std::max(T(0), T(1) - T(0.5) * std::sqrt(r2) * inv_h);
+  T grad(T r2) const { return grad_r(std::sqrt(r2)); }
+  T grad_r(T r) const {  // the same from r
+    const T t = std::max(T(0), T(1) - T(0.5) * r * inv_h);
     return c * t * t * t;
   }
   T W(T r2) const {
@@ -116,6 +117,7 @@ template <class T>
 struct GenericKern {
   const sph::Kernel* k;
   T grad(T r2) const { return static_cast<T>(k->grad_factor(std::sqrt(double(r2)))); }
+  T grad_r(T r) const { return static_cast<T>(k->grad_factor(double(r))); }
   T W(T r2) const { return static_cast<T>(k->W(std::sqrt(double(r2)))); }
 };
 
@@ -232,7 +234,10 @@ void SphSolver::interactions_with(const Kern& kern) {
   pack<T>(false);
   wall_boundary_with<T, Kern, PX, PY, PZ>(kern);
   pack<T>(true);
-  fluid_rates_with<T, Kern, PX, PY, PZ>(kern);
+  if (present_[static_cast<int>(Species::membrane)] || present_[static_cast<int>(Species::cytoplasm)])
+    fluid_rates_with<T, Kern, PX, PY, PZ, true>(kern);
+  else
+    fluid_rates_with<T, Kern, PX, PY, PZ, false>(kern);
 }
 
 template <class T>
@@ -395,7 +400,7 @@ void SphSolver::wall_boundary_with(const Kern& kern) {
 // count (and bit-for-bit between runs on one thread).
 // The periodic axes are template parameters: the minimum-image correction costs nothing on
 // the other axes.
-template <class T, class Kern, bool PX, bool PY, bool PZ>
+template <class T, class Kern, bool PX, bool PY, bool PZ, bool kCells>
 void SphSolver::fluid_rates_with(const Kern& kern) {
   constexpr size_t kPrefetch = 2;  // measured: 2 particles ahead +7 %, 6 ahead +3 %
   const size_t n = p_.size();
@@ -464,22 +469,26 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
                 dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
         const T r2 = dx * dx + dy * dy + dz * dz;
-        const T F = kern.grad(r2);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
+        const T r = std::sqrt(r2);
+        const T F = kern.grad_r(r);  // grad_i W = (dx, dy, dz) F; 0 beyond the support
         // (no early exit beyond the support: a branch costs more than the arithmetic)
-        const T gj = b.Vg[k];
-        // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
-        const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
-        const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rc);
-        const T fc = touch * kc * s * s / std::max(r, r_min);
-        // pressure and contact, times m_j (on i) or m_i (on j)
-        const T fp = fc - (a.pr2 + b.pr2[k]) * F;
+        // pressure and (with cells) contact, times m_j (on i) or m_i (on j)
+        T fp = -(a.pr2 + b.pr2[k]) * F;
+        T same = T(1);
+        if constexpr (kCells) {
+          const T gj = b.Vg[k];
+          // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
+          const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
+          const T s = std::max(T(0), T(1) - r * inv_rc);
+          fp += touch * kc * s * s / std::max(r, r_min);
+          // density diffusion only within one group (one material of one cell, or the plasma)
+          same = diff_all ? T(1) : T(gj == gi);
+        }
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * (vx * dx + vy * dy + vz * dz);
-        // density diffusion only within one group (one material of one cell, or the plasma)
-        const T same = diff_all ? T(1) : T(gj == gi);
         const T ddev = same * diff * (b.dev[k] - a.dev) * F;
         const T Vj = b.m[k] * b.inv_rho[k], vi = Vj * inv_rhoi, vj = Vi * b.inv_rho[k];
         ax += b.m[k] * fp * dx + vi * fv * vx;
@@ -506,10 +515,12 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
                 dz = wrap<PZ>(a.z - b.z[k], L[2], hL[2]);
         const T r2 = dx * dx + dy * dy + dz * dz;
         const T F = kern.grad(r2);
-        // contact of a membrane node with the wall (walls: range contact_range_wall dp)
-        const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rcw);
-        const T fc = mem_w * s * s / std::max(r, r_min);
-        const T fp = fc - (a.pr2 + b.pr2[k]) * F;
+        T fp = -(a.pr2 + b.pr2[k]) * F;
+        if constexpr (kCells) {
+          // contact of a membrane node with the wall (walls: range contact_range_wall dp)
+          const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rcw);
+          fp += mem_w * s * s / std::max(r, r_min);
+        }
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * ((a.vx - b.cvx[k]) * dx + (a.vy - b.cvy[k]) * dy + (a.vz - b.cvz[k]) * dz);

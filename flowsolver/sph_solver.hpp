@@ -91,7 +91,9 @@ class SphSolver {
   void interactions_with(const Kern& kern);
   template <class T, class Kern, bool PX, bool PY, bool PZ>
   void wall_boundary_with(const Kern& kern);
-  template <class T, class Kern, bool PX, bool PY, bool PZ>
+  // kCells: the run has cells (membrane contact and per-group diffusion); without, those terms
+  // are compiled out (plasma-only runs keep the plain loop)
+  template <class T, class Kern, bool PX, bool PY, bool PZ, bool kCells>
   void fluid_rates_with(const Kern& kern);
   template <class T>
   void pack(bool walls);

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "rbc/geometry.hpp"
 #include "rbc/measures.hpp"
 #include "rbc/membrane.hpp"
 #include "rbc/units.hpp"
+#include "rest_shape.hpp"
 #include "test_support.hpp"
 
 using namespace rbc;
@@ -244,4 +246,10 @@ TEST(Measures, PassageLimitOfSpherocylinders) {
   const double r = 1.0, L = 5.0;
   EXPECT_NEAR(passage_limit_diameter(2 * pi * r * L + 4 * pi * r * r, pi * r * r * L + 4.0 / 3.0 * pi * r * r * r), 2.0, 1e-9);
   EXPECT_THROW(passage_limit_diameter(1.0, 10.0), std::invalid_argument);
+  // the quick preset's cell (600 nodes): A0 and its rest volume
+  const auto rest = shapegen::default_rest_shape(600);
+  const double d = passage_limit_diameter(rest.ref.A0, enclosed_volume(rest.topo, rest.rest));
+  std::printf("passage limit of the 600-node rest shape: %.3f um\n", d);
+  EXPECT_GT(d, 2.6);
+  EXPECT_LT(d, 2.8);
 }
