@@ -266,6 +266,18 @@ void SphSolver::pad_lists() {
     work_[i + 1] = work_[i] + (p_.is_wall(i) ? 0 : up(nf) + up(nw) + 16);
   }
   pidx_.resize(poff_[n]);
+  // particles whose fluid loop needs the contact term: membrane nodes, and particles with a
+  // membrane node among their (half-list) fluid partners
+  near_membrane_.assign(n, 0);
+  const auto mem = static_cast<std::uint8_t>(Species::membrane);
+#pragma omp parallel for schedule(static, 1024)
+  for (size_t i = 0; i < n; ++i) {
+    if (p_.is_wall(i)) continue;
+    bool near = p_.species[i] == mem;
+    const auto nb = list_.of(i);
+    for (size_t k = 0; k < list_.split(i) && !near; ++k) near = p_.species[nb[k]] == mem;
+    near_membrane_[i] = near;
+  }
 #pragma omp parallel for schedule(static, 1024)
   for (size_t i = 0; i < n; ++i) {
     const auto nb = list_.of(i);
@@ -462,7 +474,10 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         }
       }
       gather_columns(pk, J, nf, B.data());
-      {
+      // the fluid-partner loop; Contact: with the membrane contact term (a membrane node, or a
+      // particle with a membrane node among its partners: near_membrane_)
+      const auto fluid_loop = [&](auto contact) {
+      constexpr bool Contact = decltype(contact)::value;
       const Columns<T> b(B.data(), nf);
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
@@ -477,10 +492,12 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         T same = T(1);
         if constexpr (kCells) {
           const T gj = b.Vg[k];
-          // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
-          const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
-          const T s = std::max(T(0), T(1) - r * inv_rc);
-          fp += touch * kc * s * s / std::max(r, r_min);
+          if constexpr (Contact) {
+            // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
+            const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
+            const T s = std::max(T(0), T(1) - r * inv_rc);
+            fp += touch * kc * s * s / std::max(r, r_min);
+          }
           // density diffusion only within one group (one material of one cell, or the plasma)
           same = diff_all ? T(1) : T(gj == gi);
         }
@@ -500,7 +517,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         Rk[4 * k + 2] = a.m * fp * dz + vj * fv * vz;
         Rk[4 * k + 3] = -Vi * (b.rho[k] * cont + ddev);
       }
-      }
+      };
+      if (kCells && near_membrane_[i]) fluid_loop(std::true_type{});
+      else fluid_loop(std::false_type{});
       for (int k = 0; k < nf; ++k) sub4(A + 4 * static_cast<size_t>(J[k]), Rk + 4 * k);
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.

@@ -113,6 +113,7 @@ class SphSolver {
   std::vector<std::uint64_t> poff_;   // CSR offsets, n + 1
   std::vector<std::uint32_t> pidx_;   // partners
   std::vector<std::uint32_t> pnf_;    // padded fluid-partner count of each list
+  std::vector<std::uint8_t> near_membrane_;  // a membrane node or a particle with one among its fluid partners
   std::vector<std::uint64_t> work_;   // prefix sums of the fluid loop's work per particle
   size_t work_split(size_t k, size_t nt) const;
   // Per-particle data that the pair loop reads of its neighbours, packed in one record of 16
