@@ -62,22 +62,6 @@ const std::vector<CellColumn>& cell_columns() {
 }
 #undef RBC_COLUMN
 
-std::string pvd_to_string(const std::vector<vtk::PvdEntry>& entries) {
-  std::ostringstream s;
-  s.precision(17);
-  for (const auto& e : entries) s << e.time << ' ' << e.file << '\n';
-  return s.str();
-}
-
-std::vector<vtk::PvdEntry> pvd_from_string(const std::string& text) {
-  std::vector<vtk::PvdEntry> v;
-  std::istringstream s(text);
-  double t;
-  std::string file;
-  while (s >> t >> file) v.push_back({t, file});
-  return v;
-}
-
 // The time at which a path x(t), linear between (t0, x0) and (t1, x1), reaches X.
 double crossing(double t0, double x0, double t1, double x1, double X) {
   return x1 > x0 ? t0 + (X - x0) / (x1 - x0) * (t1 - t0) : t1;
@@ -437,7 +421,7 @@ void CellMonitor::save(const h5::Group& c) const {
     for (const auto& n : rows_.front().energy.names) names += (names.empty() ? "" : ",") + n;
   c.write("rows", rows, rows_.empty() ? 0 : cols.size() + rows_.front().energy.values.size(), "cells.h5 units");
   c.attr("energy_names", names);
-  c.attr("pvd", pvd_to_string(pvd_));
+  c.attr("pvd", vtk::pvd_to_string(pvd_));
 }
 
 void CellMonitor::load(const h5::Group& cg, const std::string& path) {
@@ -477,7 +461,7 @@ void CellMonitor::load(const h5::Group& cg, const std::string& path) {
     for (size_t i = 0; i < names.size(); ++i) row.energy.values.push_back(rows[k + cols.size() + i] * J);
     rows_.push_back(row);
   }
-  pvd_ = pvd_from_string(cg.attr_string("pvd"));
+  pvd_ = vtk::pvd_from_string(cg.attr_string("pvd"));
 }
 
 }  // namespace rbc::flow

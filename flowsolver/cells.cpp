@@ -95,16 +95,17 @@ void Cells::seed(sph::ParticleSet& p, const SurfaceQuery* wall, double channel_h
   const double Vfill = rest_volume_ - 0.5 * N * Vm;
   const double dp3 = sp.dp * sp.dp * sp.dp;
   std::vector<std::vector<std::pair<double, size_t>>> inside(nc);  // (depth, particle) of lattice points inside
-  std::vector<std::vector<std::pair<double, size_t>>> near(nc);    // (distance, particle) outside, within 2 dp
+  std::vector<std::vector<std::pair<double, size_t>>> near(nc);    // (distance, particle) outside, within `band`
+  const double band = std::max(2 * sp.dp, sp.clearance + sp.dp);  // beyond any clearance used
   for (size_t c = 0; c < nc; ++c) {
-    const Eigen::Vector3d lo = shapes[c].rowwise().minCoeff().transpose().array() - 2 * sp.dp;
-    const Eigen::Vector3d hi = shapes[c].rowwise().maxCoeff().transpose().array() + 2 * sp.dp;
+    const Eigen::Vector3d lo = shapes[c].rowwise().minCoeff().transpose().array() - band;
+    const Eigen::Vector3d hi = shapes[c].rowwise().maxCoeff().transpose().array() + band;
     for (size_t i = 0; i < p.size(); ++i) {
       if (p.is_wall(i)) continue;
       if (p.x[i] < lo(0) || p.x[i] > hi(0) || p.y[i] < lo(1) || p.y[i] > hi(1) || p.z[i] < lo(2) || p.z[i] > hi(2)) continue;
       const double d = q[c]->distance(p.x[i], p.y[i], p.z[i]);
       if (q[c]->inside(p.x[i], p.y[i], p.z[i])) inside[c].emplace_back(d, i);
-      else if (d < 2 * sp.dp) near[c].emplace_back(d, i);
+      else if (d < band) near[c].emplace_back(d, i);
     }
     std::sort(inside[c].begin(), inside[c].end(), std::greater<>());
   }

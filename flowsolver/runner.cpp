@@ -26,22 +26,6 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
 
-std::string pvd_to_string(const std::vector<vtk::PvdEntry>& entries) {
-  std::ostringstream s;
-  s.precision(17);
-  for (const auto& e : entries) s << e.time << ' ' << e.file << '\n';
-  return s.str();
-}
-
-std::vector<vtk::PvdEntry> pvd_from_string(const std::string& text) {
-  std::vector<vtk::PvdEntry> v;
-  std::istringstream s(text);
-  double t;
-  std::string file;
-  while (s >> t >> file) v.push_back({t, file});
-  return v;
-}
-
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
 constexpr std::int64_t kCheckpointVersion = 2;  // 2: cell tracks with front and reference
 
@@ -230,7 +214,7 @@ void Runner::write_checkpoint(const std::string& path) {
     f.attr("next_output_us", next_output_);
     f.attr("next_sample_us", next_sample_);
     f.attr("next_checkpoint_us", next_checkpoint_);
-    f.attr("pvd", pvd_to_string(pvd_));
+    f.attr("pvd", vtk::pvd_to_string(pvd_));
     auto b = f.create_group("box");
     b.write("lo", std::vector<double>(scene_.box.lo.begin(), scene_.box.lo.end()), 0, "um");
     b.write("hi", std::vector<double>(scene_.box.hi.begin(), scene_.box.hi.end()), 0, "um");
@@ -290,7 +274,7 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   r.next_output_ = f.attr_double("next_output_us");
   r.next_sample_ = f.attr_double("next_sample_us");
   r.next_checkpoint_ = f.attr_double("next_checkpoint_us");
-  r.pvd_ = pvd_from_string(f.attr_string("pvd"));
+  r.pvd_ = vtk::pvd_from_string(f.attr_string("pvd"));
   auto s = f.group("series");
   r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
   if (r.scene_.cells) {

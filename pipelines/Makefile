@@ -1,6 +1,7 @@
 # Pipelines: every study from a clean machine. Never prompts; stops at the first failure.
 #   make -C pipelines demo     install what is missing, build, run the main job (S0)
-#   make -C pipelines test     install, build, run the whole test suite (ctest)
+#   make -C pipelines test     install, build, run the test suite (ctest, all but the label long)
+#   make -C pipelines test-long  the long tests (S2 quick with five cells, issue #9)
 #   make -C pipelines s0       rest shape, paper preset (954 nodes)
 #   make -C pipelines s0-quick rest shape, quick preset (600 nodes)
 #   make -C pipelines s0-published   the published bending form, for comparison
@@ -26,7 +27,7 @@ FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
 PVSTAMP := $(BUILD)/.deps-paraview-ok
 
-.PHONY: all demo test deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
+.PHONY: all demo test test-long deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
 
 all: demo
 
@@ -46,7 +47,11 @@ $(PVSTAMP): $(ROOT)/scripts/install-deps.sh
 	mkdir -p $(BUILD) && touch $@
 
 test: build $(PVSTAMP)
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500 -LE long
+
+# The tests too long for the suite (label long: S2 at the quick preset, about 25 minutes alone).
+test-long: build
+	cd $(BUILD) && ctest --output-on-failure -L long
 
 # ---- S0 rest shape ----
 # $(1): output dir, $(2): config file, $(3): extra overrides

@@ -28,8 +28,9 @@ set_tests_properties(flowsolver_bad_input PROPERTIES LABELS cli)
 add_executable(cell_volume_tests test_cell_volume.cpp)
 target_link_libraries(cell_volume_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 target_compile_definitions(cell_volume_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# S2 at the quick preset (label slow, about 10 minutes on 2 cores): started early, like S1.
-gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*" PROPERTIES LABELS slow COST 9000 TIMEOUT 3000
+# S2 at the quick preset (label long: 40 minutes beside the rest of the suite on 2 cores, so
+# `make -C pipelines test` leaves it out; `make -C pipelines test-long` runs it).
+gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*" PROPERTIES LABELS long TIMEOUT 5400
                      DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*" PROPERTIES LABELS cells COST 5000 DISCOVERY_TIMEOUT 60)
 add_executable(cells_tests test_cells.cpp)

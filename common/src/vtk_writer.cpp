@@ -108,4 +108,20 @@ void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries) {
   io::write_text_file(path, s.str());
 }
 
+std::string pvd_to_string(const std::vector<PvdEntry>& entries) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const auto& e : entries) s << e.time << ' ' << e.file << '\n';
+  return s.str();
+}
+
+std::vector<PvdEntry> pvd_from_string(const std::string& text) {
+  std::vector<PvdEntry> v;
+  std::istringstream s(text);
+  double t;
+  std::string file;
+  while (s >> t >> file) v.push_back({t, file});
+  return v;
+}
+
 }  // namespace rbc::vtk

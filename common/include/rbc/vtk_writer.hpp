@@ -31,5 +31,8 @@ struct PvdEntry {
   std::string file;  // relative to the .pvd
 };
 void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
+// A .pvd index as text ("time file" per line, time to 17 digits) and back, for checkpoints.
+std::string pvd_to_string(const std::vector<PvdEntry>& entries);
+std::vector<PvdEntry> pvd_from_string(const std::string& text);
 
 }  // namespace rbc::vtk
