@@ -45,9 +45,10 @@ set_tests_properties(flowsolver_signal_checkpoint PROPERTIES LABELS cli)
 add_executable(shear_tests test_shear.cpp)
 target_link_libraries(shear_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 target_compile_definitions(shear_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# The S1 run (label slow): COST starts it first so the rest of the suite runs beside it;
-# TIMEOUT above ctest's default. (A list value such as "cells;slow" does not survive
+# The S1 run (label long since the cells' contact term made coupled steps 1.8x dearer: it
+# timed out at 50 minutes beside the S2 test; `make -C pipelines test-long` runs it). COST
+# starts it first among the long tests. (A list value such as "cells;slow" does not survive
 # gtest_discover_tests' PROPERTIES: it set the label cells only, so each group has one label.)
-gtest_discover_tests(shear_tests TEST_FILTER "ShearFlow.*" PROPERTIES LABELS slow COST 10000 TIMEOUT 3000
+gtest_discover_tests(shear_tests TEST_FILTER "ShearFlow.*" PROPERTIES LABELS long COST 10000 TIMEOUT 5400
                      DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(shear_tests TEST_FILTER "-ShearFlow.*" PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)
