@@ -99,7 +99,7 @@ const config::Schema& schema() {
          "Stiffness K of the coupling of each membrane's enclosed volume V to the SPH volume V_c of its contents "
          "(cytoplasm + half the membrane particles), E = K/2 ((V - V_c)/V_c)^2 V_c, in units of the cytoplasm's "
          "bulk modulus rho c^2 (0: off).", non_negative());
-    real("cells.contact_range", 0.75, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
+    real("cells.contact_range", 0.5, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
     real("cells.contact_range_wall", 1.0, "", "r_c of the contact force with wall particles, in dp.");
     real("cells.reference_start", 0.03, "ms",
          "Blocked test: the leading cell's unobstructed speed and the flow rate are averaged from this time (after "
