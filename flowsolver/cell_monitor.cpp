@@ -253,7 +253,7 @@ bool CellMonitor::stop() const {
   return true;
 }
 
-double CellMonitor::time_to_stop(double now_us) const {
+double CellMonitor::time_to_stop() const {
   const std::string& w = scene_.cfg.string("run.stop_when");
   if (tracks_.empty() || rows_.size() < 2 * tracks_.size()) return -1;
   // the leading cell's speed over the last two samples (um/ms)
@@ -266,7 +266,6 @@ double CellMonitor::time_to_stop(double now_us) const {
   else if (w == "first_cell_at_outlet" || w == "first_cell_blocked_or_at_outlet") target = scene_.flow_length;
   else return -1;
   if (!(speed > 0)) return -1;
-  (void)now_us;
   return std::max(0.0, target - tracks_.front().x) / speed * ms;
 }
 

@@ -82,7 +82,7 @@ class CellMonitor {
   // True when run.stop_when (a cells rule) is met.
   bool stop() const;
   // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.
-  double time_to_stop(double now_us) const;
+  double time_to_stop() const;
   // The leading cell's outcome so far: passed, blocked, or running (at the end of a run:
   // "not passed by T_max").
   std::string outcome(bool finished) const;

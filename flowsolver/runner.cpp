@@ -356,7 +356,7 @@ RunStatus Runner::run() {
       const double sim_rate = (solver_->time - last_time) / wall;  // us per wall s
       // ETA to the end time, or to the stop rule's event where the leading cell's speed tells it
       double to_go = t_end - solver_->time;
-      const double to_event = monitor_ ? monitor_->time_to_stop(solver_->time) : -1;
+      const double to_event = monitor_ ? monitor_->time_to_stop() : -1;
       if (to_event >= 0) to_go = std::min(to_go, to_event);
       const double eta = sim_rate > 0 ? to_go / sim_rate : 0;
       std::string cell;
