@@ -524,9 +524,10 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.
       const int nw = cnt - nf;
-      const T mem_w = mem_i ? kc : T(0);
       gather_columns(pk, J + nf, nw, B.data());
-      {
+      // Contact: with the membrane-wall contact term (membrane nodes only)
+      const auto wall_loop = [&](auto contact) {
+      constexpr bool Contact = decltype(contact)::value;
       const Columns<T> b(B.data(), nw);
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nw; ++k) {
@@ -535,10 +536,10 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         const T r2 = dx * dx + dy * dy + dz * dz;
         const T F = kern.grad(r2);
         T fp = -(a.pr2 + b.pr2[k]) * F;
-        if constexpr (kCells) {
+        if constexpr (Contact) {
           // contact of a membrane node with the wall (walls: range contact_range_wall dp)
           const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rcw);
-          fp += mem_w * s * s / std::max(r, r_min);
+          fp += kc * s * s / std::max(r, r_min);
         }
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
@@ -549,7 +550,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         az += b.m[k] * fp * dz + vi * fv * vz;
         dr += b.Vg[k] * rhoi * cont;
       }
-      }
+      };
+      if (kCells && mem_i) wall_loop(std::true_type{});
+      else wall_loop(std::false_type{});
       T* Ai = A + 4 * i;
       Ai[0] += ax;
       Ai[1] += ay;

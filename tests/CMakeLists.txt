@@ -32,7 +32,11 @@ target_compile_definitions(cell_volume_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOU
 # `make -C pipelines test` leaves it out; `make -C pipelines test-long` runs it).
 gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*" PROPERTIES LABELS long TIMEOUT 5400
                      DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*" PROPERTIES LABELS cells COST 5000 DISCOVERY_TIMEOUT 60)
+# Two-thread runs of several minutes: PROCESSORS 2 keeps ctest -j 2 from starting another test
+# beside them (4 threads on 2 cores made the stenosis test 8x slower in CI: 1500 s against
+# 177 s alone).
+gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*" PROPERTIES LABELS cells COST 5000 PROCESSORS 2
+                     DISCOVERY_TIMEOUT 60)
 add_executable(cells_tests test_cells.cpp)
 target_link_libraries(cells_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 gtest_discover_tests(cells_tests PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)

@@ -230,7 +230,7 @@ Stenosis stenosis(const std::string& name, double d_c, double R, double L, doubl
 // area), bounded here by 3 % (the issue asked 2 %, which this model does not give).
 TEST(CellOutcome, WideStenosisIsPassed) {
   const Stenosis s =
-      stenosis("pass", 8.4, 1.6, 28.6, 16, 5, 500, 0.5, {"run.stop_when=first_cell_blocked_or_at_outlet"});
+      stenosis("pass", 8.4, 1.6, 20, 10, 4, 500 * 20 / 28.6, 0.5, {"run.stop_when=first_cell_blocked_or_at_outlet"});
   EXPECT_EQ(s.outcome, "passed");
   EXPECT_GT(s.t_narrowest, 0);
   EXPECT_GT(s.t_outlet, s.t_narrowest);
