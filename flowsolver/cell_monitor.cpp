@@ -356,6 +356,8 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
       ev.attr("reference_speed_m_per_s", reference().speed / 1e3);
       ev.attr("reference_flow_rate_um3_per_ms", reference().flow);
       ev.attr("reference_end_ms", reference().t1);
+      // the geometric limit: the narrowest cylinder that holds the rest shape's area and volume
+      ev.attr("passage_limit_diameter_um", passage_limit_diameter(cells.file().ref.A0, cells.rest_volume()));
     }
     af.commit();
   }

@@ -1,6 +1,7 @@
 #include "runner.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <array>
 #include <chrono>
@@ -388,9 +389,13 @@ RunStatus Runner::run() {
   }
   if (status != RunStatus::unstable) write_checkpoint(ckpath);
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
-  std::fprintf(stdout, "done: %ld steps, t = %.5f ms, %.1f s wall, %.2f M particle-steps/s (%zu fluid particles)\n",
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux
+  std::fprintf(stdout,
+               "done: %ld steps, t = %.5f ms, %.1f s wall, %.2f M particle-steps/s (%zu fluid particles), peak memory "
+               "%.0f MB\n",
                solver_->steps - start_steps, solver_->time / ms, wall,
-               fluid * double(solver_->steps - start_steps) / wall / 1e6, fluid);
+               fluid * double(solver_->steps - start_steps) / wall / 1e6, fluid, ru.ru_maxrss / 1024.0);
   return status;
 }
 

@@ -11,6 +11,8 @@
 #   make -C pipelines s1-quick         S1, one RBC in shear flow, one run per shear stress (quick preset)
 #   make -C pipelines s1               the same at the paper preset; S1_TAUS="5 10" picks the stresses,
 #                                      S1_STRAIN the strain each run goes to, make -j N runs N at once
+#   make -C pipelines s6-quick         S6, critical stenosis diameter: grid, bisection, fit (pipelines/s6.mk;
+#   make -C pipelines s6               S6_PRESSURES, S6_DIAMETERS, S6_TOL choose; LAUNCHER=slurm for a cluster)
 #   make -C pipelines bench    benchmarks
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -106,6 +108,8 @@ $(RESULTS)/s2-quick/cells.h5: $(CURDIR)/configs/s2_quick.toml $(RESULTS)/s0-quic
 $(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/cells.h5 $(ROOT)/scripts/plot_cells.py
 	$(PYTHON) $(ROOT)/scripts/plot_cells.py $(<D) $@
 s2-quick: build $(RESULTS)/s2-quick/cells.png
+
+include $(CURDIR)/s6.mk
 
 s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
 s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5

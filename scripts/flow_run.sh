@@ -5,6 +5,9 @@
 # (the run was stopped: Ctrl-C, SIGTERM, a killed job) and the checkpoint is newer than the
 # scene, the membrane file and the solver, the run continues from it (flowsolver --resume);
 # otherwise it starts afresh.
+# Each try appends "wall_seconds exit_code" to OUT_DIR/wall_seconds. With
+# FLOW_RUN_ACCEPT_UNSTABLE=1 a run that went unstable (flowsolver exit 3) counts as finished
+# (a sweep records it as an outcome and goes on); its `done` then holds "unstable".
 set -euo pipefail
 if [[ $# -lt 4 ]]; then
   echo "usage: $0 FLOWSOLVER OUT_DIR SCENE MEMBRANE_FILE [--set key=value ...]" >&2
@@ -14,11 +17,20 @@ solver=$1 out=$2 scene=$3 membrane=$4
 shift 4
 ck=$out/checkpoint.h5
 mkdir -p "$out"
+start=$(date +%s.%N)
+rc=0
 if [[ ! -f $out/done && -f $ck && $ck -nt $scene && $ck -nt $membrane && $ck -nt $solver ]]; then
   echo "flow_run: resuming the stopped run in $out from $ck"
-  "$solver" --resume "$ck"
+  "$solver" --resume "$ck" || rc=$?
 else
   rm -f "$out/done"
-  "$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@"
+  "$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" || rc=$?
 fi
-touch "$out/done"
+echo "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') $rc" >> "$out/wall_seconds"
+if [[ $rc -eq 3 && ${FLOW_RUN_ACCEPT_UNSTABLE:-0} == 1 ]]; then
+  echo "flow_run: the run in $out went unstable; recorded as its outcome"
+  echo unstable > "$out/done"
+  exit 0
+fi
+[[ $rc -eq 0 ]] || exit "$rc"
+echo finished > "$out/done"

@@ -56,3 +56,13 @@ target_compile_definitions(shear_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DI
 gtest_discover_tests(shear_tests TEST_FILTER "ShearFlow.*" PROPERTIES LABELS long COST 10000 TIMEOUT 5400
                      DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(shear_tests TEST_FILTER "-ShearFlow.*" PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)
+
+# S6 pipeline (issue #11): the fit / bisection / report logic on synthetic data, a reduced
+# sweep end to end through make (two 2-thread runs, ~6 minutes), and LAUNCHER=slurm on a
+# one-node Slurm cluster started for the test (needs root; installs slurm-wlm and munge).
+add_test(NAME s6_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s6.py)
+set_tests_properties(s6_analysis PROPERTIES LABELS unit)
+add_test(NAME s6_pipeline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/s6_pipeline.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(s6_pipeline PROPERTIES LABELS study PROCESSORS 2 TIMEOUT 1500 COST 4000 RESOURCE_LOCK build_tree)
+add_test(NAME s6_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(s6_slurm PROPERTIES LABELS slurm TIMEOUT 900 RESOURCE_LOCK build_tree SKIP_RETURN_CODE 77)

@@ -1,0 +1,457 @@
+#!/usr/bin/python3
+"""S6, the critical stenosis diameter: one run per (p_in, d_c), bisection on d_c, fit, report.
+
+  s6.py run     RUN-OPTIONS --pressure P --diameter D   one run through the launcher
+  s6.py bisect  RUN-OPTIONS --pressures "P ..." --tol T per pressure, bisect d_c between the
+                                                        largest non-passing and the smallest
+                                                        passing diameter of the runs so far
+  s6.py report  --study DIR --pressures "P ..."         times.csv, critical_diameter.csv/.md,
+                                                        s6_times.png, s6_map.png
+
+A run lives in STUDY/p_<P>/d_<D>/ (flowsolver's outputs, `done`, `wall_seconds`). Outcomes:
+"passed" (the 1st RBC's centre reached the outlet; its outlet time), "blocked" (the blocked
+test of cells.blocked_*), "not passed by T_max" (the time cap came first), "unstable" (the run
+went unstable: not counted on either side), "missing" (not run or not finished).
+For bisection and the map, "blocked" and "not passed by T_max" are both "not passed".
+"""
+import argparse
+import concurrent.futures
+import csv
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+NOT_PASSED = ("blocked", "not passed by T_max")
+
+
+def fmt(x):
+    """A diameter or pressure as it appears in a run directory name (6.8 -> '6.8', 1000 -> '1000')."""
+    return f"{round(float(x), 3):g}"
+
+
+def run_dir(study, p, d):
+    return os.path.join(study, f"p_{fmt(p)}", f"d_{fmt(d)}")
+
+
+# ---------------------------------------------------------------------------------------------
+# running
+
+
+def corner_radius(d_c, d_i, fixed):
+    """The S6 default R = d_i - d_c (twice the constriction's radial depth), or a fixed R."""
+    return fixed if fixed is not None else d_i - d_c
+
+
+def time_cap(p, tmax_at_1000):
+    """T_max scales with 1 / p_in: the cells' speed scales with the pressure gradient."""
+    return tmax_at_1000 * 1000.0 / p
+
+
+def flow_command(a, p, d):
+    """The flow_run.sh command line of one run (through launch_run.sh)."""
+    out = run_dir(a.study, p, d)
+    sets = {
+        "capillary.constriction_diameter": fmt(d),
+        "capillary.corner_radius": fmt(corner_radius(d, a.inlet_diameter, a.corner_radius)),
+        "drive.inlet_pressure": fmt(p),
+        "run.end_time": f"{time_cap(p, a.tmax):.6g}",
+    }
+    cmd = [os.path.join(HERE, "launch_run.sh"), out, os.path.join(HERE, "flow_run.sh"), a.solver, out, a.scene,
+           a.membrane]
+    for k, v in sets.items():
+        cmd += ["--set", f"{k}={v}"]
+    for extra in a.set or []:
+        cmd += ["--set", extra]
+    return out, cmd
+
+
+def run_one(a, p, d):
+    """One run (skipped when it is done already); True when it finished."""
+    out, cmd = flow_command(a, p, d)
+    if os.path.exists(os.path.join(out, "done")):
+        return True
+    os.makedirs(out, exist_ok=True)
+    print(f"s6: run p_in {fmt(p)} Pa, d_c {fmt(d)} um -> {out}", flush=True)
+    env = dict(os.environ, FLOW_RUN_ACCEPT_UNSTABLE="1")
+    with open(os.path.join(out, "launch.log"), "a") as log:
+        rc = subprocess.call(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    if rc != 0:
+        print(f"s6: run {out} failed (exit {rc}); see {out}/launch.log", file=sys.stderr, flush=True)
+    return rc == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# reading runs
+
+
+def text(v):
+    """An HDF5 string attribute (flowsolver writes fixed-length strings: bytes in h5py)."""
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def read_run(study, p, d):
+    """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
+    out = run_dir(study, p, d)
+    r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
+         "wall_s": float("nan"), "version": "", "limit": float("nan")}
+    done = os.path.join(out, "done")
+    if not os.path.exists(done):
+        return r
+    walls = []
+    if os.path.exists(os.path.join(out, "wall_seconds")):
+        with open(os.path.join(out, "wall_seconds")) as f:
+            for line in f:
+                fields = line.split()
+                if fields:
+                    walls.append(float(fields[0]))
+    r["wall_s"] = sum(walls) if walls else float("nan")
+    with open(done) as f:
+        if f.read().strip() == "unstable":
+            r["outcome"] = "unstable"
+            return r
+    import h5py
+    path = os.path.join(out, "cells.h5")
+    try:
+        with h5py.File(path, "r") as h:
+            ev = h["events"]
+            r["outcome"] = text(ev.attrs["outcome"])
+            t = float(ev["t_outlet"][0])
+            r["t_outlet"] = t if t >= 0 else float("nan")
+            r["version"] = text(h.attrs.get("version", ""))
+            if "passage_limit_diameter_um" in ev.attrs:
+                r["limit"] = float(ev.attrs["passage_limit_diameter_um"])
+    except (OSError, KeyError) as e:
+        raise SystemExit(f"s6: {path}: cannot read the run's events ({e}); remove {done} to run it again")
+    if r["outcome"] not in ("passed",) + NOT_PASSED:
+        raise SystemExit(f"s6: {path}: unexpected outcome '{r['outcome']}' in a finished run")
+    return r
+
+
+def runs_at(study, p):
+    """Every run directory at pressure p, by diameter."""
+    base = os.path.join(study, f"p_{fmt(p)}")
+    ds = []
+    if os.path.isdir(base):
+        for name in os.listdir(base):
+            if name.startswith("d_"):
+                try:
+                    ds.append(float(name[2:]))
+                except ValueError:
+                    pass
+    return [read_run(study, p, d) for d in sorted(ds)]
+
+
+# ---------------------------------------------------------------------------------------------
+# bisection
+
+
+def bracket(results):
+    """(lo, hi) from {d: passed?}: lo the largest non-passing diameter below the smallest passing
+    one, hi the smallest passing diameter above lo. None where a side has no run."""
+    passed = sorted(d for d, ok in results.items() if ok)
+    if not passed:
+        return (max(results) if results else None), None
+    below = [d for d, ok in results.items() if not ok and d < passed[0]]
+    lo = max(below) if below else None
+    hi = min(d for d in passed if lo is None or d > lo)
+    return lo, hi
+
+
+def bisect(results, run, tol, resolution=0.01):
+    """Bisect d_c in place: results {d: passed?} from the runs so far, run(d) -> passed?.
+    Stops when hi - lo <= tol (or the midpoint rounds onto an end). Returns (lo, hi, new runs)."""
+    steps = 0
+    while True:
+        lo, hi = bracket(results)
+        if lo is None or hi is None or hi - lo <= tol + 1e-9:
+            return lo, hi, steps
+        mid = round(0.5 * (lo + hi) / resolution) * resolution
+        if mid <= lo + 1e-9 or mid >= hi - 1e-9:
+            return lo, hi, steps
+        if mid not in results:
+            ok = run(mid)
+            if ok is None:  # unstable or failed: cannot decide this point
+                return lo, hi, steps
+            results[mid] = ok
+            steps += 1
+
+
+def expected_steps(lo, hi, tol):
+    return max(0, math.ceil(math.log2((hi - lo) / tol) - 1e-9)) if hi - lo > tol + 1e-9 else 0
+
+
+def decided(r):
+    """passed? for bisection: True passed, False not passed, None undecided (unstable/missing)."""
+    if r["outcome"] == "passed":
+        return True
+    if r["outcome"] in NOT_PASSED:
+        return False
+    return None
+
+
+def bisect_pressure(a, p):
+    results = {}
+    for r in runs_at(a.study, p):
+        ok = decided(r)
+        if ok is not None:
+            results[r["d"]] = ok
+
+    def run(d):
+        if not run_one(a, p, d):
+            return None
+        return decided(read_run(a.study, p, d))
+
+    lo, hi, steps = bisect(results, run, a.tol)
+    print(f"s6: p_in {fmt(p)} Pa: bracket ({lo}, {hi}) um after {steps} bisection runs", flush=True)
+    return steps
+
+
+# ---------------------------------------------------------------------------------------------
+# fit
+
+
+def divergent(d, t_inf, a, d_star, b):
+    return t_inf + a / np.power(np.maximum(d - d_star, 1e-12), b)
+
+
+def fit_critical(d, t, fixed_b=1.0):
+    """Fit t = t_inf + a / (d - d*)^b to passed points, b fixed (default 1) or free (None).
+    Returns a dict, or None with too few points (4 with b fixed, 5 with b free).
+    Uncertainty of d*: the fit covariance (1 sigma) and the largest leave-one-out change.
+    b free is poorly conditioned on an 8-point grid: on synthetic data with 1 % noise it misses
+    d* by 5 % (median) and up to 25 %, against 0.5 % and 1.6 % with b fixed at its true value
+    (tests/python/test_s6.py); so b is fixed by default and the bisection bracket is the
+    model-free answer."""
+    from scipy.optimize import curve_fit
+    d = np.asarray(d, float)
+    t = np.asarray(t, float)
+    n = len(d)
+    free_b = fixed_b is None
+    if n < (5 if free_b else 4):
+        return None
+    b0 = 1.0 if fixed_b is None else fixed_b
+    dmin = d.min()
+
+    def one(dd, tt):
+        span = dd.max() - dd.min()
+        best = None
+        for frac in (0.2, 0.5, 0.8, 0.95):  # starting guesses for d*, below the smallest point
+            ds0 = dd.min() - frac * max(span, 1.0)
+            a0 = max((tt.max() - tt.min()) * (dd.min() - ds0) ** b0, 1e-6)
+            p0 = [max(tt.min() * 0.8, 0.0), a0, ds0] + ([b0] if free_b else [])
+            lower = [-np.inf, 0.0, 0.0] + ([0.2] if free_b else [])
+            upper = [np.inf, np.inf, dd.min() - 1e-3] + ([6.0] if free_b else [])
+            f = (lambda x, ti, aa, ds, bb: divergent(x, ti, aa, ds, bb)) if free_b else \
+                (lambda x, ti, aa, ds: divergent(x, ti, aa, ds, b0))
+            try:
+                popt, pcov = curve_fit(f, dd, tt, p0=p0, bounds=(lower, upper), maxfev=20000)
+            except (RuntimeError, ValueError):
+                continue
+            res = float(np.sum((f(dd, *popt) - tt) ** 2))
+            if best is None or res < best[2]:
+                best = (popt, pcov, res)
+        return best
+
+    best = one(d, t)
+    if best is None:
+        return None
+    popt, pcov, res = best
+    sigma = float(np.sqrt(pcov[2, 2])) if np.all(np.isfinite(pcov)) else float("nan")
+    loo = []
+    if n - 1 >= (5 if free_b else 4):
+        for k in range(n):
+            m = np.arange(n) != k
+            o = one(d[m], t[m])
+            if o is not None:
+                loo.append(abs(o[0][2] - popt[2]))
+    return {"t_inf": float(popt[0]), "a": float(popt[1]), "d_star": float(popt[2]),
+            "b": float(popt[3]) if free_b else b0, "b_free": free_b, "sigma_fit": sigma,
+            "loo": max(loo) if loo else float("nan"), "n": n, "rms": math.sqrt(res / n), "d_min": float(dmin)}
+
+
+# ---------------------------------------------------------------------------------------------
+# report
+
+
+def fnum(x, spec=".3f"):
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
+
+
+def report(study, pressures, tol, preset, fit_b=1.0):
+    rows, summary = [], []
+    for p in pressures:
+        runs = runs_at(study, p)
+        rows += runs
+        passed = [r for r in runs if r["outcome"] == "passed"]
+        results = {r["d"]: decided(r) for r in runs if decided(r) is not None}
+        lo, hi = bracket(results)
+        fit = fit_critical([r["d"] for r in passed], [r["t_outlet"] for r in passed], fit_b)
+        if not runs:
+            note = "no runs"
+        elif not passed:
+            note = "no diameter passed: d* above the largest run"
+        elif fit is None:
+            note = f"{len(passed)} passed points: too few to fit ({5 if fit_b is None else 4} needed)"
+        else:
+            note = f"fit to {fit['n']} passed points, b " + ("free" if fit["b_free"] else f"fixed at {fit_b:g}")
+        if lo is None and passed:
+            note += "; no diameter blocked: d* below the smallest run"
+        summary.append({"p": p, "fit": fit, "lo": lo, "hi": hi, "runs": len(runs), "note": note,
+                        "wall": sum(r["wall_s"] for r in runs if not math.isnan(r["wall_s"]))})
+    versions = sorted({r["version"] for r in rows if r["version"]})
+    limits = [r["limit"] for r in rows if not math.isnan(r["limit"])]
+    limit = limits[0] if limits else float("nan")
+
+    os.makedirs(study, exist_ok=True)
+    with open(os.path.join(study, "times.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version"])
+        for r in rows:
+            w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
+                        r["version"]])
+    cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
+            "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
+    with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for s in summary:
+            fit = s["fit"] or {}
+            w.writerow([fmt(s["p"]), fnum(fit.get("d_star")), fnum(fit.get("sigma_fit")), fnum(fit.get("loo")),
+                        fnum(fit.get("t_inf"), ".4g"), fnum(fit.get("a"), ".4g"), fnum(fit.get("b"), ".3g"),
+                        fnum(s["lo"], "g"), fnum(s["hi"], "g"), s["runs"], fnum(s["wall"], ".0f"), s["note"]])
+    with open(os.path.join(study, "critical_diameter.md"), "w") as f:
+        f.write(f"# S6 critical stenosis diameter ({preset} preset)\n\n")
+        f.write("Fit: t = t_inf + a / (d_c - d*)^b (b: see note) to the passed runs' outlet times (± 1 sigma of the fit; "
+                "loo: the largest change of d* when one point is left out). Bisection: d* lies between "
+                f"the largest diameter not passed and the smallest passed (tolerance {tol} um). "
+                f"Geometric limit of this cell (narrowest cylinder holding its area and volume): "
+                f"{fnum(limit)} um.\n\n")
+        f.write("| p_in (Pa) | d* fit (um) | ± fit | loo | b | bracket (um) | runs | wall (h) | note |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|\n")
+        for s in summary:
+            fit = s["fit"] or {}
+            br = f"{fnum(s['lo'], 'g') or '-'} – {fnum(s['hi'], 'g') or '-'}"
+            f.write(f"| {fmt(s['p'])} | {fnum(fit.get('d_star')) or '-'} | {fnum(fit.get('sigma_fit')) or '-'} | "
+                    f"{fnum(fit.get('loo')) or '-'} | {fnum(fit.get('b'), '.2f') or '-'} | {br} | {s['runs']} | "
+                    f"{s['wall'] / 3600:.2f} | {s['note']} |\n")
+        f.write(f"\nRuns made by: {', '.join(versions) or 'unknown'}")
+        if len(versions) > 1:
+            f.write(" (**more than one version**: the runs were not all made by the same program)")
+        f.write(f". Every run: times.csv. Total wall time {sum(s['wall'] for s in summary) / 3600:.2f} h.\n")
+    plot(study, rows, summary, limit, versions, preset)
+    print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")
+
+
+def plot(study, rows, summary, limit, versions, preset):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    foot = f"flowsolver {versions[0] if len(versions) == 1 else ' / '.join(versions) or '?'}; {preset} preset"
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k, s in enumerate(summary):
+        c = f"C{k}"
+        pts = sorted((r["d"], r["t_outlet"]) for r in rows if r["p"] == s["p"] and r["outcome"] == "passed")
+        if pts:
+            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", color=c, label=f"{fmt(s['p'])} Pa")
+        fit = s["fit"]
+        if fit:
+            x = np.linspace(fit["d_star"] + 0.02 * (9 - fit["d_star"]), max(x for x, _ in pts), 200)
+            ax.plot(x, divergent(x, fit["t_inf"], fit["a"], fit["d_star"], fit["b"]), "-", color=c, lw=1)
+            ax.axvline(fit["d_star"], color=c, ls=":", lw=1)
+    if not math.isnan(limit):
+        ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
+    ax.set_xlabel("stenosis diameter $d_c$ (µm)")
+    ax.set_ylabel("outlet time of the 1st RBC (ms)")
+    ax.set_title("S6: outlet time against stenosis diameter (dotted: fitted d*)")
+    ax.legend(fontsize=8)
+    fig.text(0.01, 0.01, foot, fontsize=7, color="0.4")
+    fig.tight_layout()
+    fig.savefig(os.path.join(study, "s6_times.png"), dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    style = {"passed": ("o", "tab:green"), "blocked": ("x", "tab:red"), "not passed by T_max": ("s", "tab:orange"),
+             "unstable": ("^", "tab:purple"), "missing": (".", "0.6")}
+    for outcome, (m, c) in style.items():
+        pts = [(r["d"], r["p"]) for r in rows if r["outcome"] == outcome]
+        if pts:
+            ax.scatter([x for x, _ in pts], [y for _, y in pts], marker=m, color=c, label=outcome, s=45)
+    if not math.isnan(limit):
+        ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
+    ax.set_xlabel("stenosis diameter $d_c$ (µm)")
+    ax.set_ylabel("inlet pressure $p_{in}$ (Pa)")
+    ax.set_title("S6: passed / blocked map")
+    ax.legend(fontsize=8)
+    fig.text(0.01, 0.01, foot, fontsize=7, color="0.4")
+    fig.tight_layout()
+    fig.savefig(os.path.join(study, "s6_map.png"), dpi=110)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def numbers(text, what):
+    try:
+        v = [float(x) for x in text.split()]
+    except ValueError:
+        raise SystemExit(f"s6: {what} must be numbers separated by spaces, got '{text}'")
+    if not v or any(not (x > 0) or math.isinf(x) for x in v):
+        raise SystemExit(f"s6: {what} must be positive numbers, got '{text}'")
+    return v
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    runopts = argparse.ArgumentParser(add_help=False)
+    runopts.add_argument("--study", required=True, help="study directory (results/s6-<preset>)")
+    runopts.add_argument("--solver", required=True)
+    runopts.add_argument("--scene", required=True)
+    runopts.add_argument("--membrane", required=True)
+    runopts.add_argument("--tmax", type=float, required=True, help="T_max at 1000 Pa (ms); scaled by 1000 / p_in")
+    runopts.add_argument("--inlet-diameter", type=float, default=10.0, help="d_i (um), for R = d_i - d_c")
+    runopts.add_argument("--corner-radius", type=float, default=None, help="a fixed R (um) instead of d_i - d_c")
+    runopts.add_argument("--set", action="append", help="a further flowsolver key=value for every run")
+    r = sub.add_parser("run", parents=[runopts])
+    r.add_argument("--pressure", type=float, required=True)
+    r.add_argument("--diameter", type=float, required=True)
+    b = sub.add_parser("bisect", parents=[runopts])
+    b.add_argument("--pressures", required=True)
+    b.add_argument("--tol", type=float, default=0.1)
+    b.add_argument("--jobs", type=int, default=1, help="pressures bisected at once")
+    rep = sub.add_parser("report")
+    rep.add_argument("--study", required=True)
+    rep.add_argument("--pressures", required=True)
+    rep.add_argument("--tol", type=float, default=0.1)
+    rep.add_argument("--preset", default="")
+    rep.add_argument("--fit-b", default="1", help="the fit's exponent b, or 'free'")
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        return 0 if run_one(a, a.pressure, a.diameter) else 1
+    if a.cmd == "bisect":
+        if not (a.tol > 0):
+            raise SystemExit(f"s6: S6_TOL must be positive, got {a.tol}")
+        ps = numbers(a.pressures, "S6_PRESSURES")
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
+            list(ex.map(lambda p: bisect_pressure(a, p), ps))
+        return 0
+    if a.fit_b == "free":
+        fit_b = None
+    else:
+        try:
+            fit_b = float(a.fit_b)
+        except ValueError:
+            fit_b = -1.0
+        if not (fit_b > 0) or math.isinf(fit_b):
+            raise SystemExit(f"s6: S6_FIT_B must be a positive number or 'free', got '{a.fit_b}'")
+    report(a.study, numbers(a.pressures, "S6_PRESSURES"), a.tol, a.preset, fit_b)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

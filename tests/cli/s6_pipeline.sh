@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Issue #11: a reduced S6 sweep end to end through make (pipelines/s6.mk, preset smoke: one RBC,
+# 20 um capillary, dp 0.5, corner radius 2 um so that the narrow neck fits): two diameters at
+# one pressure, 8.4 um (passes, with its outlet time)
+# and 2.8 um (not through by the cap: the neck throttles the plasma, README "S6"), then the
+# report; a second make runs nothing again.
+# Usage: s6_pipeline.sh <source dir> <build dir>
+set -euo pipefail
+src=$1 build=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+args=(-C "$src/pipelines" s6-smoke BUILD="$build" RESULTS="$work" S6_PRESSURES=350 S6_DIAMETERS="8.4 2.8"
+      S6_TMAX=0.11 S6_TOL=10 S6_R=2 RUN_THREADS=2)
+make "${args[@]}" > "$work/make.log" 2>&1 || { tail -n 40 "$work/make.log"; exit 1; }
+study=$work/s6-smoke
+for f in times.csv critical_diameter.csv critical_diameter.md s6_times.png s6_map.png; do
+  [[ -s $study/$f ]] || { echo "FAIL: no $f"; exit 1; }
+done
+cat "$study/times.csv" "$study/critical_diameter.csv"
+/usr/bin/python3 - "$study" <<'PY'
+import csv, sys
+study = sys.argv[1]
+rows = {r["d_c_um"]: r for r in csv.DictReader(open(f"{study}/times.csv"))}
+assert set(rows) == {"8.4", "2.8"}, rows
+assert rows["8.4"]["outcome"] == "passed" and 0.1 < float(rows["8.4"]["t_outlet_ms"]) < 0.314, rows["8.4"]
+assert rows["2.8"]["outcome"] in ("blocked", "not passed by T_max"), rows["2.8"]
+assert all(float(r["wall_s"]) > 0 for r in rows.values()), rows
+(c,) = list(csv.DictReader(open(f"{study}/critical_diameter.csv")))
+assert (c["bracket_lo_um"], c["bracket_hi_um"]) == ("2.8", "8.4"), c
+assert c["d_star_fit_um"] == "" and "too few" in c["note"], c
+print("ok: 8.4 um passed at", rows["8.4"]["t_outlet_ms"], "ms; 2.8 um", rows["2.8"]["outcome"])
+PY
+before=$(cat "$study"/p_350/d_*/wall_seconds | wc -l)
+make "${args[@]}" > "$work/make2.log" 2>&1 || { tail -n 40 "$work/make2.log"; exit 1; }
+after=$(cat "$study"/p_350/d_*/wall_seconds | wc -l)
+[[ $before -eq $after ]] || { echo "FAIL: the second make ran a run again"; exit 1; }
+echo "ok: the second make ran nothing again"

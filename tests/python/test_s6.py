@@ -1,0 +1,136 @@
+"""Tests of scripts/s6.py (issue #11): the divergent fit, the bisection, the report."""
+import math
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+import s6  # noqa: E402
+
+GRID = [8.4, 7.6, 6.8, 6.0, 5.2, 4.4, 3.6, 2.8]
+
+
+class Fit(unittest.TestCase):
+    def test_recovers_d_star_from_noisy_times(self):
+        # t = 0.5 + 0.6 / (d - 3.1) ms with 1 % multiplicative noise on the grid above d*,
+        # 20 noise draws: every fit within 2 % of d* (b fixed at 1, the default)
+        d = np.array([x for x in GRID if x > 3.1])
+        for seed in range(20):
+            rng = np.random.default_rng(seed)
+            t = s6.divergent(d, 0.5, 0.6, 3.1, 1.0) * (1 + 0.01 * rng.standard_normal(d.size))
+            fit = s6.fit_critical(d, t)
+            self.assertFalse(fit["b_free"])
+            self.assertLess(abs(fit["d_star"] - 3.1) / 3.1, 0.02, (seed, fit))
+            self.assertTrue(fit["sigma_fit"] > 0 and fit["loo"] >= 0, fit)
+            self.assertLess(fit["d_star"], d.min())
+
+    def test_free_exponent_on_exact_data(self):
+        d = np.array([x for x in GRID if x > 3.1])
+        fit = s6.fit_critical(d, s6.divergent(d, 0.5, 0.6, 3.1, 1.3), None)
+        self.assertTrue(fit["b_free"])
+        self.assertAlmostEqual(fit["d_star"], 3.1, delta=0.01)
+        self.assertAlmostEqual(fit["b"], 1.3, delta=0.02)
+
+    def test_exact_data_with_b_fixed(self):
+        d = np.array([8.4, 7.6, 6.8, 6.0])
+        t = s6.divergent(d, 0.4, 1.0, 4.5, 1.0)
+        fit = s6.fit_critical(d, t)
+        self.assertFalse(fit["b_free"])
+        self.assertAlmostEqual(fit["d_star"], 4.5, places=3)
+
+    def test_too_few_points(self):
+        self.assertIsNone(s6.fit_critical([8.4, 7.6, 6.8], [1.0, 1.2, 1.5]))
+        self.assertIsNone(s6.fit_critical([], []))
+        self.assertIsNone(s6.fit_critical([8.4, 7.6, 6.8, 6.0], [1.0, 1.2, 1.5, 2.0], None))
+
+
+class Bisection(unittest.TestCase):
+    def test_finds_threshold_in_the_expected_number_of_steps(self):
+        for threshold in (4.63, 3.01, 7.99, 5.2001):
+            calls = []
+
+            def run(d):
+                calls.append(d)
+                return d > threshold
+
+            results = {d: d > threshold for d in GRID}
+            lo0, hi0 = s6.bracket(results)
+            lo, hi, steps = s6.bisect(results, run, 0.1)
+            self.assertLessEqual(lo, threshold)
+            self.assertGreater(hi, threshold)
+            self.assertLessEqual(hi - lo, 0.1 + 1e-9)
+            self.assertEqual(steps, len(calls))
+            self.assertEqual(steps, s6.expected_steps(lo0, hi0, 0.1), (threshold, calls))
+
+    def test_all_passed_or_all_blocked(self):
+        for passing, want in ((True, (None, 2.8)), (False, (8.4, None))):
+            results = {d: passing for d in GRID}
+            lo, hi, steps = s6.bisect(results, lambda d: self.fail("no run expected"), 0.1)
+            self.assertEqual((lo, hi), want)
+            self.assertEqual(steps, 0)
+
+    def test_undecided_run_stops(self):
+        results = {8.4: True, 2.8: False}
+        lo, hi, steps = s6.bisect(results, lambda d: None, 0.1)
+        self.assertEqual((lo, hi, steps), (2.8, 8.4, 0))
+
+    def test_non_monotonic_results_bracket_below_the_smallest_pass(self):
+        # a passing 3.6 below a blocked 4.4: the bracket is under the smallest passing diameter
+        self.assertEqual(s6.bracket({8.4: True, 4.4: False, 3.6: True, 2.8: False}), (2.8, 3.6))
+
+
+def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False):
+    import h5py
+    out = s6.run_dir(study, p, d)
+    os.makedirs(out)
+    with open(os.path.join(out, "wall_seconds"), "w") as f:
+        f.write(f"{wall} 130\n{wall} 0\n")
+    with open(os.path.join(out, "done"), "w") as f:
+        f.write("unstable\n" if unstable else "finished\n")
+    with h5py.File(os.path.join(out, "cells.h5"), "w") as h:
+        h.attrs["version"] = "test-1"
+        ev = h.create_group("events")
+        ev.attrs["outcome"] = outcome
+        ev.attrs["passage_limit_diameter_um"] = 2.724
+        ev["t_outlet"] = np.array([t_outlet, -1.0])
+
+
+class Report(unittest.TestCase):
+    def test_report_from_run_directories(self):
+        with tempfile.TemporaryDirectory() as study:
+            for d in GRID[:6]:
+                write_run(study, 1000, d, "passed", float(s6.divergent(d, 0.5, 0.6, 3.8, 1.0)))
+            write_run(study, 1000, 3.6, "blocked", -1)
+            write_run(study, 1000, 2.8, "not passed by T_max", -1)
+            write_run(study, 500, 8.4, "passed", 1.4)
+            write_run(study, 500, 2.8, "blocked", -1, unstable=True)
+            os.makedirs(s6.run_dir(study, 500, 5.2))  # started, not finished
+            s6.report(study, [1000, 500], 0.1, "test")
+            for name in ("times.csv", "critical_diameter.csv", "critical_diameter.md", "s6_times.png", "s6_map.png"):
+                self.assertTrue(os.path.getsize(os.path.join(study, name)) > 0, name)
+            import csv
+            with open(os.path.join(study, "critical_diameter.csv")) as f:
+                rows = {r["p_in_Pa"]: r for r in csv.DictReader(f)}
+            self.assertAlmostEqual(float(rows["1000"]["d_star_fit_um"]), 3.8, delta=0.02)
+            self.assertEqual((rows["1000"]["bracket_lo_um"], rows["1000"]["bracket_hi_um"]), ("3.6", "4.4"))
+            self.assertEqual(rows["1000"]["wall_s"], "200")  # 8 runs x 2 tries x 12.5 s
+            self.assertEqual(rows["500"]["d_star_fit_um"], "")
+            self.assertIn("too few", rows["500"]["note"])
+            with open(os.path.join(study, "times.csv")) as f:
+                outcomes = [line.split(",")[2] for line in f.read().splitlines()[1:]]
+            self.assertEqual(outcomes.count("unstable"), 1)
+            self.assertEqual(outcomes.count("missing"), 1)
+            self.assertIn("2.724", open(os.path.join(study, "critical_diameter.md")).read())
+
+    def test_bad_pressure_list(self):
+        with self.assertRaises(SystemExit):
+            s6.numbers("1000 abc", "S6_PRESSURES")
+        with self.assertRaises(SystemExit):
+            s6.numbers("-5", "S6_PRESSURES")
+
+
+if __name__ == "__main__":
+    unittest.main()
