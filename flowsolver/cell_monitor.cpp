@@ -358,6 +358,7 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
       ev.attr("reference_end_ms", reference().t1);
       // the geometric limit: the narrowest cylinder that holds the rest shape's area and volume
       ev.attr("passage_limit_diameter_um", passage_limit_diameter(cells.file().ref.A0, cells.rest_volume()));
+      f.close();  // checked: a full disk fails here, before the commit
     }
     af.commit();
   }

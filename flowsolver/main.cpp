@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
+#include "rbc/io.hpp"
 #include "rbc/version.hpp"
 #include "runner.hpp"
 
@@ -19,7 +21,8 @@ int main(int argc, char** argv) {
   app.add_option("--resume", resume_path, "Continue from a checkpoint (only run.* keys may be overridden)");
   app.set_version_flag("--version", version_string());
   app.footer("Exit codes: 0 finished, 2 bad input, 3 unstable run (outputs so far are valid), "
-             "130 interrupted (checkpoint written; continue with --resume).\n\nScene keys:\n" +
+             "4 an output could not be written (full disk, quota, permissions; the files under their final "
+             "names stay complete), 130 interrupted (checkpoint written; continue with --resume).\n\nScene keys:\n" +
              flow::schema().help_text());
   try {
     app.parse(argc, argv);
@@ -46,6 +49,13 @@ int main(int argc, char** argv) {
       return 130;
     }
     return 0;
+  } catch (const io::WriteError& e) {
+    // an output could not be written: the files under their final names are complete (the
+    // previous ones where the write failed); HDF5's exit handler is skipped, since it would
+    // try again to flush a file whose writes failed (SIGSEGV in H5F__close_cb)
+    std::fprintf(stderr, "flowsolver: error: cannot write output: %s\n", e.what());
+    std::fflush(nullptr);
+    std::_Exit(4);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flowsolver: error: %s\n", e.what());
     return 2;

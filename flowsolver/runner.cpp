@@ -137,6 +137,7 @@ void Runner::write_series() {
     auto g = f.create_group("timeseries");
     series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { g.write(name, v, 0, unit); });
     g.attr("section_x_um", scene_.section_x);
+    f.close();  // checked: a full disk fails here, before the commit
   }
   af.commit();
 }
@@ -229,6 +230,7 @@ void Runner::write_checkpoint(const std::string& path) {
     if (monitor_) monitor_->save(f.create_group("cells"));
     auto s = f.create_group("series");
     series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { s.write(name, v, 0, unit); });
+    f.close();  // checked: a full disk fails here, before the commit
   }
   af.commit();
 }

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -146,7 +147,9 @@ int main(int argc, char** argv) {
   app.add_option("config", config_path, "TOML config file (optional: defaults otherwise)");
   app.add_option("--set,-s", overrides, "Override a config key: --set membrane.bending=published");
   app.set_version_flag("--version", version_string());
-  app.footer("Config keys (TOML tables = the part before the dot):\n" + shapegen::schema().help_text());
+  app.footer("Exit codes: 0 done, 2 bad input, 4 an output could not be written (full disk, quota, "
+             "permissions; the files under their final names stay complete).\n\nConfig keys (TOML tables = the part "
+             "before the dot):\n" + shapegen::schema().help_text());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -155,6 +158,13 @@ int main(int argc, char** argv) {
   try {
     const auto cfg = config::Config::load(shapegen::schema(), config_path, overrides);
     return run(cfg);
+  } catch (const io::WriteError& e) {
+    // an output could not be written: the files under their final names are complete (the
+    // previous ones where the write failed); HDF5's exit handler is skipped, since it would
+    // try again to flush a file whose writes failed (SIGSEGV in H5F__close_cb)
+    std::fprintf(stderr, "shapegen: error: cannot write output: %s\n", e.what());
+    std::fflush(nullptr);
+    std::_Exit(4);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shapegen: error: %s\n", e.what());
     return 2;

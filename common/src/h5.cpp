@@ -1,5 +1,8 @@
 #include "rbc/h5.hpp"
 
+#include <cerrno>
+#include <cstring>
+
 namespace rbc::h5 {
 
 Handle& Handle::operator=(Handle&& o) noexcept {
@@ -19,8 +22,23 @@ void Handle::reset() {
 
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+namespace {
+// the file a message names: the final name of an io::AtomicFile's temporary (<name>.tmp-<pid>)
+std::string shown(const std::string& file) {
+  const size_t k = file.rfind(".tmp-");
+  if (k == std::string::npos || k + 5 >= file.size()) return file;
+  for (size_t i = k + 5; i < file.size(); ++i)
+    if (file[i] < '0' || file[i] > '9') return file;
+  return file.substr(0, k);
+}
+}  // namespace
+
 void Location::fail(const std::string& what) const {
   throw io::IoError(file_ + ": " + path_ + ": " + what);
+}
+
+void Location::fail_write(const std::string& what) const {
+  throw io::WriteError(shown(file_) + ": " + path_ + ": " + what + (errno ? std::string(": ") + std::strerror(errno) : ""));
 }
 
 namespace {
@@ -46,9 +64,9 @@ void write_dataset(const Location& loc, const std::string& name, const std::vect
   }
   Handle ds(H5Dcreate2(loc.id(), name.c_str(), mem_type<T>(), space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT),
             H5Dclose);
-  if (ds.id() < 0) loc.fail("cannot create dataset " + name);
+  if (ds.id() < 0) loc.fail_write("cannot create dataset " + name);
   if (!data.empty() && H5Dwrite(ds.id(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
-    loc.fail("cannot write dataset " + name);
+    loc.fail_write("cannot write dataset " + name);
   Location dsloc(ds.id(), loc.file(), loc.path() + name);
   dsloc.attr("units", units);
 }
@@ -78,7 +96,7 @@ void write_attr(const Location& loc, const std::string& name, T value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   if (H5Aexists(loc.id(), name.c_str()) > 0) H5Adelete(loc.id(), name.c_str());
   Handle a(H5Acreate2(loc.id(), name.c_str(), mem_type<T>(), space.id(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (a.id() < 0 || H5Awrite(a.id(), mem_type<T>(), &value) < 0) loc.fail("cannot write attribute " + name);
+  if (a.id() < 0 || H5Awrite(a.id(), mem_type<T>(), &value) < 0) loc.fail_write("cannot write attribute " + name);
 }
 
 template <class T>
@@ -119,7 +137,7 @@ void Location::attr(const std::string& name, const std::string& value) const {
   Handle a(H5Acreate2(id_, name.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   const char nul = '\0';
   if (a.id() < 0 || H5Awrite(a.id(), type.id(), value.empty() ? &nul : value.data()) < 0)
-    fail("cannot write attribute " + name);
+    fail_write("cannot write attribute " + name);
 }
 
 std::string Location::attr_string(const std::string& name) const {
@@ -141,7 +159,7 @@ bool Location::has_attr(const std::string& name) const { return H5Aexists(id_, n
 File File::create(const std::string& path) {
   quiet_errors();
   Handle h(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (h.id() < 0) throw io::IoError(path + ": cannot create HDF5 file");
+  if (h.id() < 0) throw io::WriteError(shown(path) + ": cannot create HDF5 file: " + std::strerror(errno));
   return File(std::move(h), path);
 }
 
@@ -155,7 +173,7 @@ File File::open_read(const std::string& path) {
 
 Group File::create_group(const std::string& name) const {
   Handle g(H5Gcreate2(id_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-  if (g.id() < 0) fail("cannot create group " + name);
+  if (g.id() < 0) fail_write("cannot create group " + name);
   return Group(std::move(g), file_, "/" + name + "/");
 }
 
@@ -166,6 +184,23 @@ Group File::group(const std::string& name) const {
   return Group(std::move(g), file_, "/" + name + "/");
 }
 
-void File::flush() const { H5Fflush(id_, H5F_SCOPE_GLOBAL); }
+void File::flush() const {
+  if (H5Fflush(id_, H5F_SCOPE_GLOBAL) < 0)
+    throw io::WriteError(shown(file_) + ": cannot write HDF5 data: " + std::strerror(errno));
+}
+
+void File::close() {
+  if (h_.id() < 0) return;
+  errno = 0;
+  const herr_t fl = H5Fflush(h_.id(), H5F_SCOPE_GLOBAL);
+  const int e = errno;
+  const hid_t id = h_.release();
+  id_ = -1;
+  // H5F_CLOSE_SEMI would refuse with open objects; the default (weak) closes when the last
+  // object does, so a failure here is the write of the cached data
+  const herr_t cl = H5Fclose(id);
+  if (fl < 0 || cl < 0)
+    throw io::WriteError(shown(file_) + ": cannot write HDF5 file: " + std::strerror(e ? e : (errno ? errno : EIO)));
+}
 
 }  // namespace rbc::h5

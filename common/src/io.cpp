@@ -1,10 +1,12 @@
 #include "rbc/io.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <string>
 
 namespace rbc::io {
 namespace fs = std::filesystem;
@@ -23,29 +25,42 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::commit() {
   std::error_code ec;
   fs::rename(tmp_, final_, ec);
-  if (ec) throw IoError(final_.string() + ": cannot move finished file into place: " + ec.message());
+  if (ec) throw WriteError(final_.string() + ": cannot move finished file into place: " + ec.message());
   committed_ = true;
 }
 
 void ensure_writable_dir(const fs::path& dir) {
   std::error_code ec;
   if (!dir.empty()) fs::create_directories(dir, ec);
-  if (ec) throw IoError(dir.string() + ": cannot create output directory: " + ec.message());
+  if (ec) throw WriteError(dir.string() + ": cannot create output directory: " + ec.message());
   const fs::path probe = (dir.empty() ? fs::path(".") : dir) / (".write-test-" + std::to_string(::getpid()));
   std::ofstream f(probe);
-  if (!f) throw IoError(dir.string() + ": output directory is not writable: " + std::strerror(errno));
+  if (!f) throw WriteError(dir.string() + ": output directory is not writable: " + std::strerror(errno));
   f.close();
   fs::remove(probe, ec);
 }
 
+void write_bytes_checked(const std::string& tmp, const std::string& what, const char* data, size_t n) {
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(what + ": cannot open for writing: " + std::strerror(errno));
+  size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::write(fd, data + done, n - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {  // a short write of 0 bytes is a full device too
+      const int e = w < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw WriteError(what + ": write failed after " + std::to_string(done) + " of " + std::to_string(n) +
+                    " bytes: " + std::strerror(e));
+    }
+    done += static_cast<size_t>(w);
+  }
+  if (::close(fd) != 0) throw WriteError(what + ": close failed: " + std::strerror(errno));
+}
+
 void write_text_file(const fs::path& path, const std::string& text) {
   AtomicFile af(path);
-  {
-    std::ofstream f(af.tmp_path());
-    if (!f) throw IoError(path.string() + ": cannot open for writing");
-    f << text;
-    if (!f) throw IoError(path.string() + ": write failed");
-  }
+  write_bytes_checked(af.tmp_path(), path.string(), text.data(), text.size());
   af.commit();
 }
 

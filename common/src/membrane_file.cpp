@@ -77,6 +77,7 @@ void write_membrane_file(const std::string& path, const MembraneFileData& d) {
     for (size_t i = 0; i < d.energies.names.size(); ++i)
       en.attr(d.energies.names[i] + "_J", d.energies.values[i] / J);
     en.attr("total_J", d.energies.total / J);
+    f.close();  // checked: a full disk fails here, before the commit
   }
   af.commit();
 }

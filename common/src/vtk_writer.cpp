@@ -54,15 +54,21 @@ void add_metadata(vtkDataObject* d, const Metadata& m) {
   d->GetFieldData()->AddArray(t);
 }
 
+// VTK's writers report a failed write(2) only on their error stream and may still return
+// success (a truncated file was committed on a full disk), so the file is built in memory and
+// written by io::write_bytes_checked, which checks every write and the close.
 template <class Writer>
 void write_with(Writer* w, vtkDataObject* d, const std::string& path) {
   io::AtomicFile af(path);
-  w->SetFileName(af.tmp_path().c_str());
+  w->WriteToOutputStringOn();
   w->SetInputData(d);
   w->SetDataModeToAppended();
   w->SetCompressorTypeToZLib();
   w->EncodeAppendedDataOff();
-  if (w->Write() != 1) throw io::IoError(path + ": VTK writer failed");
+  if (w->Write() != 1 || w->GetErrorCode() != 0) throw io::IoError(path + ": VTK writer failed");
+  const std::string bytes = w->GetOutputString();
+  if (bytes.empty()) throw io::IoError(path + ": VTK writer produced no data");
+  io::write_bytes_checked(af.tmp_path(), path, bytes.data(), bytes.size());
   af.commit();
 }
 

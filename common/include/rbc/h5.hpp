@@ -23,6 +23,11 @@ class Handle {
   ~Handle() { reset(); }
   hid_t id() const { return id_; }
   void reset();
+  hid_t release() {  // gives up ownership (the caller closes)
+    const hid_t i = id_;
+    id_ = -1;
+    return i;
+  }
 
  private:
   hid_t id_ = -1;
@@ -55,7 +60,8 @@ class Location {
   bool has(const std::string& name) const;
   bool has_attr(const std::string& name) const;
 
-  [[noreturn]] void fail(const std::string& what) const;
+  [[noreturn]] void fail(const std::string& what) const;        // IoError
+  [[noreturn]] void fail_write(const std::string& what) const;  // WriteError, with errno
 
  protected:
   hid_t id_;
@@ -78,6 +84,9 @@ class File : public Location {
   Group create_group(const std::string& name) const;
   Group group(const std::string& name) const;
   void flush() const;
+  // Flushes and closes, checking both (a full disk shows here, when HDF5 writes its cached
+  // data and metadata): call before committing a written file. Throws IoError.
+  void close();
 
  private:
   File(Handle h, std::string path) : Location(h.id(), path, "/"), h_(std::move(h)) {}

@@ -7,8 +7,15 @@
 
 namespace rbc::io {
 
+// A file that could not be read or written.
 struct IoError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// An output that could not be written (full disk, file size limit, quota, permissions): the
+// tools exit with code 4 (README, exit codes); the message names the file and the OS error.
+struct WriteError : IoError {
+  using IoError::IoError;
 };
 
 class AtomicFile {
@@ -33,5 +40,9 @@ void ensure_writable_dir(const std::filesystem::path& dir);
 
 // Writes text atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
+
+// Writes bytes to `tmp` (created or truncated), checking every write and the close; throws
+// IoError naming `what` (the final file) and the OS error.
+void write_bytes_checked(const std::string& tmp, const std::string& what, const char* data, size_t n);
 
 }  // namespace rbc::io
