@@ -28,7 +28,8 @@ volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
 
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
-constexpr std::int64_t kCheckpointVersion = 2;  // 2: cell tracks with front and reference
+// 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest
+constexpr std::int64_t kCheckpointVersion = 3;
 
 template <class T>
 std::vector<std::int64_t> to_i64(const std::vector<T>& v) {
@@ -209,6 +210,8 @@ void Runner::write_checkpoint(const std::string& path) {
     f.attr("schema_version", kCheckpointVersion);
     f.attr("version", version_string());
     f.attr("scene", scene_.cfg.to_toml());
+    f.attr("dp_um", solver_->params().dp);  // as seeded (adjusted to the periodic length)
+    if (scene_.cells) f.attr("membrane_file_digest", io::file_digest(scene_.cfg.string("cells.membrane_file")));
     f.attr("time_us", solver_->time);
     f.attr("steps", static_cast<std::int64_t>(solver_->steps));
     f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
@@ -252,7 +255,18 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   Runner& r = *rp;
   r.dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(r.dir_);
-  r.scene_ = build_scene(cfg, false, r.particles_, log);
+  const double dp = f.attr_double("dp_um");
+  if (!(dp > 0) || !std::isfinite(dp) || std::abs(dp - cfg.real("sph.dp")) > 0.05 * cfg.real("sph.dp"))
+    throw io::IoError(path + ": attribute dp_um = " + std::to_string(dp) + " is not within 5 % of the scene's sph.dp " +
+                      std::to_string(cfg.real("sph.dp")));
+  r.scene_ = build_scene(cfg, false, r.particles_, log, dp);
+  if (r.scene_.cells) {
+    // the cells' reference state comes from the membrane file: it must be the one the run began with
+    const std::string mf = cfg.string("cells.membrane_file");
+    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
+      throw io::IoError(mf + ": the membrane file changed since the run began (its digest differs from the one "
+                        "in " + path + "); resume with the original file, or start afresh");
+  }
   auto b = f.group("box");
   const auto lo = b.read_double("lo"), hi = b.read_double("hi");
   const auto per = b.read_int("periodic");

@@ -180,7 +180,8 @@ bool Scene::escaped(double x, double y, double z) const {
   return !query->inside(x, y, z) && query->distance(x, y, z) > 0.5 * sph.dp;
 }
 
-Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log) {
+Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log,
+                  double seeded_dp) {
   using namespace units;
   Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0.05, 0, nullptr};
   const double dp = cfg.real("sph.dp");
@@ -254,7 +255,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
 
   // SPH parameters
   SphParams& p = sc.sph;
-  p.dp = seeded.dp > 0 ? seeded.dp : dp;
+  p.dp = seeded.dp > 0 ? seeded.dp : (seeded_dp > 0 ? seeded_dp : dp);
   p.h = cfg.real("sph.h_factor") * p.dp;
   p.kernel = sph::parse_kernel(cfg.string("sph.kernel"));
   p.p_background = cfg.real("sph.background_pressure") * Pa;

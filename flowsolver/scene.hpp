@@ -37,7 +37,11 @@ struct Scene {
 };
 
 // Builds the geometry and the SPH parameters; seeds particles unless `seed` is false (resume).
-// Throws config::ConfigError / std::invalid_argument with the reason for bad input.
-Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log);
+// `seeded_dp` (resume): the spacing the seeding used, which may differ from sph.dp where it was
+// adjusted to fit a periodic length; h and everything derived from dp follow it, so that a
+// resumed run continues bit for bit. Throws config::ConfigError / std::invalid_argument with
+// the reason for bad input.
+Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log,
+                  double seeded_dp = 0.0);
 
 }  // namespace rbc::flow

@@ -192,34 +192,59 @@ TEST(Cells, ListPlacementWithPerCellBendingScale) {
   EXPECT_NEAR(e1.get("bending") / e0.get("bending"), 10.0, 1e-6);
 }
 
+// Issue #13, item 2: also where the seeding adjusts dp to the periodic length (16.1 um: dp 0.5
+// -> 0.503125), which the resumed run used to recompute from the unadjusted dp (h and dt
+// differed: positions off by 1.8e-4 um after 120 steps). Item 7: a resume whose membrane file
+// changed since the run began is refused.
 TEST(Cells, CheckpointRoundTripWithCells) {
   omp_set_num_threads(1);
   std::ostringstream log;
-  auto base = tube("");
-  base.pop_back();
-  base.push_back("drive.inlet_pressure=100");
-  base.push_back("run.end_time=1");
-  const int N = 40;
-  auto with = [&](std::string dir, int steps) {
-    auto v = base;
-    v.push_back("run.output_dir=" + dir);
-    v.push_back("run.max_steps=" + std::to_string(steps));
-    return v;
-  };
-  const std::string da = tmpdir("cka"), db = tmpdir("ckb");
-  flow::Runner a(scene(with(da, 2 * N)), log);
-  ASSERT_EQ(a.run(), flow::RunStatus::finished);
-  flow::Runner b(scene(with(db, N)), log);
-  ASSERT_EQ(b.run(), flow::RunStatus::finished);
-  auto c = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
-  ASSERT_EQ(c->run(), flow::RunStatus::finished);
-  const auto xa = a.scene().cells->positions(a.particles(), a.scene().box, 0);
-  const auto xc = c->scene().cells->positions(c->particles(), c->scene().box, 0);
-  EXPECT_TRUE((xa.array() == xc.array()).all());
-  EXPECT_EQ(a.particles().vx, c->particles().vx);
-  EXPECT_EQ(a.particles().rho, c->particles().rho);
-  // the resumed run continues the diagnostics of the first part (plus the sample at the stop)
-  ASSERT_GT(c->cell_rows().size(), b.cell_rows().size());
-  for (size_t k = 0; k < b.cell_rows().size(); ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
+  for (const char* length : {"16", "16.1"}) {
+    SCOPED_TRACE(std::string("capillary.length = ") + length);
+    auto base = tube("");
+    base.pop_back();
+    base.push_back("drive.inlet_pressure=100");
+    base.push_back("run.end_time=1");
+    base.push_back(std::string("capillary.length=") + length);
+    const int N = 40;
+    auto with = [&](std::string dir, int steps) {
+      auto v = base;
+      v.push_back("run.output_dir=" + dir);
+      v.push_back("run.max_steps=" + std::to_string(steps));
+      return v;
+    };
+    const std::string da = tmpdir(std::string("cka") + length), db = tmpdir(std::string("ckb") + length);
+    flow::Runner a(scene(with(da, 2 * N)), log);
+    ASSERT_EQ(a.run(), flow::RunStatus::finished);
+    flow::Runner b(scene(with(db, N)), log);
+    ASSERT_EQ(b.run(), flow::RunStatus::finished);
+    auto c = flow::Runner::resume(db + "/checkpoint.h5", {}, log);
+    EXPECT_EQ(c->scene().sph.dp, a.scene().sph.dp);
+    EXPECT_EQ(c->scene().sph.h, a.scene().sph.h);
+    ASSERT_EQ(c->run(), flow::RunStatus::finished);
+    const auto xa = a.scene().cells->positions(a.particles(), a.scene().box, 0);
+    const auto xc = c->scene().cells->positions(c->particles(), c->scene().box, 0);
+    EXPECT_TRUE((xa.array() == xc.array()).all()) << "largest difference " << (xa - xc).cwiseAbs().maxCoeff();
+    EXPECT_EQ(a.particles().vx, c->particles().vx);
+    EXPECT_EQ(a.particles().rho, c->particles().rho);
+    // the resumed run continues the diagnostics of the first part (plus the sample at the stop)
+    ASSERT_GT(c->cell_rows().size(), b.cell_rows().size());
+    for (size_t k = 0; k < b.cell_rows().size(); ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
+  }
+  // a run on a copy of the membrane file, the copy then changed (one byte appended): refused
+  const std::string dm = tmpdir("ckm"), copy = dm + "/rbc.h5";
+  fs::copy_file(membrane_file(), copy);
+  auto v = tube(dm);
+  v.push_back("cells.membrane_file=" + copy);
+  v.push_back("run.max_steps=5");
+  flow::Runner m(scene(v), log);
+  ASSERT_EQ(m.run(), flow::RunStatus::finished);
+  std::ofstream(copy, std::ios::app) << ' ';
+  try {
+    flow::Runner::resume(dm + "/checkpoint.h5", {}, log);
+    ADD_FAILURE() << "a changed membrane file was accepted";
+  } catch (const io::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("membrane file changed"), std::string::npos) << e.what();
+  }
   omp_set_num_threads(omp_get_num_procs());
 }

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -56,6 +58,24 @@ void write_bytes_checked(const std::string& tmp, const std::string& what, const 
     done += static_cast<size_t>(w);
   }
   if (::close(fd) != 0) throw WriteError(what + ": close failed: " + std::strerror(errno));
+}
+
+std::string file_digest(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path.string() + ": cannot open for reading: " + std::strerror(errno));
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ull;
+    }
+  }
+  if (f.bad()) throw IoError(path.string() + ": read failed: " + std::strerror(errno));
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 void write_text_file(const fs::path& path, const std::string& text) {

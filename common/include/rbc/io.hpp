@@ -41,6 +41,10 @@ void ensure_writable_dir(const std::filesystem::path& dir);
 // Writes text atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 
+// A 64-bit FNV-1a digest of a file's bytes, as 16 hex digits (to tell whether an input file
+// changed, not a cryptographic hash). Throws IoError if the file cannot be read.
+std::string file_digest(const std::filesystem::path& path);
+
 // Writes bytes to `tmp` (created or truncated), checking every write and the close; throws
 // IoError naming `what` (the final file) and the OS error.
 void write_bytes_checked(const std::string& tmp, const std::string& what, const char* data, size_t n);
