@@ -7,7 +7,8 @@ add_library(flowsolver_lib
   cells.cpp
   cell_monitor.cpp
   scene.cpp
-  runner.cpp)
+  runner.cpp
+  checkpoint.cpp)
 target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowsolver_lib PUBLIC rbc_common PRIVATE Gmsh::gmsh CGAL::CGAL)
 

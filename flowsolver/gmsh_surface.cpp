@@ -183,10 +183,13 @@ WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_si
 WallSurface load_surface(const std::string& path, bool periodic_x) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": surface file not found");
   GmshSession session;
+  // gmsh's API reports errors by throwing std::string (4.8) as well as std::exception
   try {
     gmsh::open(path);
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": gmsh cannot read it: " + e.what());
+  } catch (const std::string& e) {
+    throw std::runtime_error(path + ": gmsh cannot read it: " + e);
   }
   Points x;
   std::vector<Triangle> tris;
@@ -194,7 +197,10 @@ WallSurface load_surface(const std::string& path, bool periodic_x) {
     extract_triangles(x, tris);
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": " + e.what());
+  } catch (const std::string& e) {
+    throw std::runtime_error(path + ": gmsh: " + e);
   }
+  if (tris.empty()) throw std::runtime_error(path + ": holds no triangles (a closed triangulated surface is expected)");
   const double scale = (x.rowwise().maxCoeff() - x.rowwise().minCoeff()).norm();
   WallSurface s;
   try {

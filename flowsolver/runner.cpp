@@ -27,15 +27,6 @@ namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
 
-constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
-// 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest
-constexpr std::int64_t kCheckpointVersion = 3;
-
-template <class T>
-std::vector<std::int64_t> to_i64(const std::vector<T>& v) {
-  return std::vector<std::int64_t>(v.begin(), v.end());
-}
-
 }  // namespace
 
 Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
@@ -200,110 +191,6 @@ void Runner::write_outputs() {
     for (size_t k = 0; k < w.size(); ++k) xw.col(static_cast<long>(k)) << p.x[w[k]], p.y[w[k]], p.z[w[k]];
     vtk::write_points((fs::path(dir_) / "wall_particles.vtu").string(), xw, {}, {version_string(), scene_.cfg.to_toml(), 0});
   }
-}
-
-void Runner::write_checkpoint(const std::string& path) {
-  io::AtomicFile af(path);
-  {
-    auto f = h5::File::create(af.tmp_path());
-    f.attr("schema", std::string(kCheckpointSchema));
-    f.attr("schema_version", kCheckpointVersion);
-    f.attr("version", version_string());
-    f.attr("scene", scene_.cfg.to_toml());
-    f.attr("dp_um", solver_->params().dp);  // as seeded (adjusted to the periodic length)
-    if (scene_.cells) f.attr("membrane_file_digest", io::file_digest(scene_.cfg.string("cells.membrane_file")));
-    f.attr("time_us", solver_->time);
-    f.attr("steps", static_cast<std::int64_t>(solver_->steps));
-    f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
-    f.attr("output_index", static_cast<std::int64_t>(output_index_));
-    f.attr("next_output_us", next_output_);
-    f.attr("next_sample_us", next_sample_);
-    f.attr("next_checkpoint_us", next_checkpoint_);
-    f.attr("pvd", vtk::pvd_to_string(pvd_));
-    auto b = f.create_group("box");
-    b.write("lo", std::vector<double>(scene_.box.lo.begin(), scene_.box.lo.end()), 0, "um");
-    b.write("hi", std::vector<double>(scene_.box.hi.begin(), scene_.box.hi.end()), 0, "um");
-    b.write("periodic", std::vector<std::int64_t>(scene_.box.periodic.begin(), scene_.box.periodic.end()), 0, "1");
-    auto g = f.create_group("particles");
-    particles_.for_each_field([&](const char* name, auto& v) {
-      using T = typename std::decay_t<decltype(v)>::value_type;
-      if constexpr (std::is_same_v<T, double>) g.write(name, v, 0, "internal (um, us, pg)");
-      else g.write(name, to_i64(v), 0, "1");
-    });
-    if (monitor_) monitor_->save(f.create_group("cells"));
-    auto s = f.create_group("series");
-    series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { s.write(name, v, 0, unit); });
-    f.close();  // checked: a full disk fails here, before the commit
-  }
-  af.commit();
-}
-
-std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vector<std::string>& overrides,
-                                       std::ostream& log) {
-  auto f = h5::File::open_read(path);
-  if (!f.has_attr("schema") || f.attr_string("schema") != kCheckpointSchema)
-    throw io::IoError(path + ": not a flowsolver checkpoint");
-  if (f.attr_int("schema_version") != kCheckpointVersion)
-    throw io::IoError(path + ": checkpoint schema version " + std::to_string(f.attr_int("schema_version")) +
-                      ", this program reads " + std::to_string(kCheckpointVersion));
-  for (const auto& o : overrides)
-    if (o.rfind("run.", 0) != 0)
-      throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
-  auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
-  cfg.apply_overrides(overrides);
-  std::unique_ptr<Runner> rp(new Runner(log));
-  Runner& r = *rp;
-  r.dir_ = cfg.string("run.output_dir");
-  io::ensure_writable_dir(r.dir_);
-  const double dp = f.attr_double("dp_um");
-  if (!(dp > 0) || !std::isfinite(dp) || std::abs(dp - cfg.real("sph.dp")) > 0.05 * cfg.real("sph.dp"))
-    throw io::IoError(path + ": attribute dp_um = " + std::to_string(dp) + " is not within 5 % of the scene's sph.dp " +
-                      std::to_string(cfg.real("sph.dp")));
-  r.scene_ = build_scene(cfg, false, r.particles_, log, dp);
-  if (r.scene_.cells) {
-    // the cells' reference state comes from the membrane file: it must be the one the run began with
-    const std::string mf = cfg.string("cells.membrane_file");
-    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
-      throw io::IoError(mf + ": the membrane file changed since the run began (its digest differs from the one "
-                        "in " + path + "); resume with the original file, or start afresh");
-  }
-  auto b = f.group("box");
-  const auto lo = b.read_double("lo"), hi = b.read_double("hi");
-  const auto per = b.read_int("periodic");
-  for (int a = 0; a < 3; ++a) {
-    r.scene_.box.lo[a] = lo[a];
-    r.scene_.box.hi[a] = hi[a];
-    r.scene_.box.periodic[a] = per[a] != 0;
-  }
-  auto g = f.group("particles");
-  size_t n = 0;
-  r.particles_.for_each_field([&](const char* name, auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    if constexpr (std::is_same_v<T, double>) v = g.read_double(name);
-    else {
-      const auto w = g.read_int(name);
-      v.assign(w.begin(), w.end());
-    }
-    if (n == 0) n = v.size();
-    if (v.size() != n) g.fail(std::string("field ") + name + " has the wrong length");
-  });
-  r.output_index_ = f.attr_int("output_index");
-  r.next_output_ = f.attr_double("next_output_us");
-  r.next_sample_ = f.attr_double("next_sample_us");
-  r.next_checkpoint_ = f.attr_double("next_checkpoint_us");
-  r.pvd_ = vtk::pvd_from_string(f.attr_string("pvd"));
-  auto s = f.group("series");
-  r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
-  if (r.scene_.cells) {
-    r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
-    r.monitor_->load(f.group("cells"), path);
-  }
-  r.setup_solver(true);
-  r.solver_->time = f.attr_double("time_us");
-  r.solver_->steps = f.attr_int("steps");
-  r.solver_->rebuilds = f.attr_int("rebuilds");
-  log << "resumed " << path << " at step " << r.solver_->steps << ", t = " << r.solver_->time / ms << " ms\n";
-  return rp;
 }
 
 RunStatus Runner::run() {

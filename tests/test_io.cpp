@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 
 #include "rbc/config.hpp"
 #include "rbc/h5.hpp"
@@ -89,6 +91,40 @@ TEST(MembraneFile, RejectsWrongOrDamagedFiles) {
     FAIL() << "expected an error";
   } catch (const io::IoError& e) {
     EXPECT_NE(std::string(e.what()).find("schema version 99"), std::string::npos) << e.what();
+  }
+}
+
+// Issue #13, item 3: every value of a membrane file is checked (a NaN node position crashed
+// analyse_disc; a negative K_S or a zero rest length was accepted).
+TEST(MembraneFile, RejectsOutOfRangeValues) {
+  const auto dir = tmpdir();
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<std::string, std::function<void(MembraneFileData&)>>> cases = {
+      {"positions: value nan at node 7", [&](MembraneFileData& d) { d.rest(1, 7) = nan; }},
+      {"positions: value inf at node 0", [&](MembraneFileData& d) { d.rest(0, 0) = inf; }},
+      {"sphere_positions", [&](MembraneFileData& d) { d.sphere(2, 3) = nan; }},
+      {"spring_length[4] = 0", [&](MembraneFileData& d) { d.ref.spring_length[4] = 0.0; }},
+      {"triangle_area[2] = -1", [&](MembraneFileData& d) { d.ref.triangle_area[2] = -1.0; }},
+      {"rest_angle[0] = 7", [&](MembraneFileData& d) { d.ref.rest_angle[0] = 7.0; }},
+      {"A0 and V0 must be positive", [&](MembraneFileData& d) { d.ref.V0 = nan; }},
+      {"K_S_N_per_m = -", [&](MembraneFileData& d) { d.moduli.K_S = -d.moduli.K_S; }},
+      {"K_S_N_per_m must be positive", [&](MembraneFileData& d) { d.moduli.K_S = 0; }},
+      {"K_V_N_per_m2 = inf", [&](MembraneFileData& d) { d.moduli.K_V = inf; }},
+      {"reduced_volume", [&](MembraneFileData& d) { d.reduced_volume = 2.0; }},
+  };
+  int k = 0;
+  for (const auto& [want, edit] : cases) {
+    auto d = sample();
+    edit(d);
+    const auto p = (dir / ("bad" + std::to_string(k++) + ".h5")).string();
+    write_membrane_file(p, d);
+    try {
+      read_membrane_file(p);
+      ADD_FAILURE() << "accepted: " << want;
+    } catch (const io::IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
   }
 }
 

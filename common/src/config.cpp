@@ -1,7 +1,9 @@
 #include "rbc/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -131,7 +133,11 @@ void Config::set(const std::string& key, const Value& raw, const std::string& wh
         fail("a finite number");
       break;
     case Type::integer:
-      if (!std::holds_alternative<std::int64_t>(v)) fail("an integer");
+      // every integer key is used as an int (counts, indices): one that does not fit is refused,
+      // not truncated (issue #13: mesh.nodes = 4294967896 ran with 600 nodes)
+      if (!std::holds_alternative<std::int64_t>(v) || std::get<std::int64_t>(v) > std::numeric_limits<std::int32_t>::max() ||
+          std::get<std::int64_t>(v) < std::numeric_limits<std::int32_t>::min())
+        fail("an integer within +-2147483647");
       break;
     case Type::string:
       if (!std::holds_alternative<std::string>(v)) fail("a string");
@@ -185,6 +191,9 @@ Config Config::load(const Schema& schema, const std::string& path,
                     const std::vector<std::string>& overrides) {
   Config c;
   if (!path.empty()) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+      throw ConfigError(path + ": is a directory; expected a TOML config file");
     std::ifstream in(path);
     if (!in) throw ConfigError(path + ": cannot open config file");
     std::stringstream ss;

@@ -1,6 +1,8 @@
 #include "rbc/membrane_file.hpp"
 
+#include <cmath>
 #include <ctime>
+#include <utility>
 
 #include "rbc/h5.hpp"
 #include "rbc/units.hpp"
@@ -102,9 +104,18 @@ MembraneFileData read_membrane_file(const std::string& path) {
   const auto pos = mesh.read_double("positions", &dims);
   if (dims.size() != 2 || dims[1] != 3) mesh.fail("positions must be N x 3");
   const size_t n = dims[0];
+  if (n < 4) mesh.fail("positions: " + std::to_string(n) + " nodes, a closed surface needs at least 4");
+  auto finite_all = [&](const std::vector<double>& v, const char* what) {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]) || std::abs(v[i]) > 1e6)
+        mesh.fail(std::string(what) + ": value " + std::to_string(v[i]) + " at node " + std::to_string(i / 3) +
+                  " is not a finite coordinate (|x| <= 1e6 um)");
+  };
+  finite_all(pos, "positions");
   d.rest = unflatten(pos);
   const auto sph = mesh.read_double("sphere_positions", &dims);
   if (dims.size() != 2 || dims[0] != n || dims[1] != 3) mesh.fail("sphere_positions must be N x 3");
+  finite_all(sph, "sphere_positions");
   d.sphere = unflatten(sph);
   const auto tri = mesh.read_int("triangles", &dims);
   if (dims.size() != 2 || dims[1] != 3) mesh.fail("triangles must be F x 3");
@@ -139,7 +150,21 @@ MembraneFileData read_membrane_file(const std::string& path) {
   d.ref.V0 = ref.attr_double("V0_um3");
   d.radius = ref.attr_double("radius_um");
   d.reduced_volume = ref.attr_double("reduced_volume");
-  if (!(d.ref.A0 > 0) || !(d.ref.V0 > 0)) ref.fail("A0 and V0 must be positive");
+  auto positive_all = [&](const std::vector<double>& v, const char* what) {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!(v[i] > 0) || !std::isfinite(v[i]))
+        ref.fail(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(v[i]) + ": must be positive and finite");
+  };
+  positive_all(d.ref.spring_length, "spring_length");
+  positive_all(d.ref.triangle_area, "triangle_area");
+  for (size_t i = 0; i < d.ref.rest_angle.size(); ++i)
+    if (!(std::abs(d.ref.rest_angle[i]) <= M_PI))
+      ref.fail("rest_angle[" + std::to_string(i) + "] = " + std::to_string(d.ref.rest_angle[i]) +
+               ": must be an angle in [-pi, pi]");
+  if (!(d.ref.A0 > 0) || !(d.ref.V0 > 0) || !std::isfinite(d.ref.A0) || !std::isfinite(d.ref.V0))
+    ref.fail("A0 and V0 must be positive and finite");
+  if (!(d.radius > 0) || !std::isfinite(d.radius)) ref.fail("radius_um must be positive and finite");
+  if (!(d.reduced_volume > 0 && d.reduced_volume <= 1)) ref.fail("reduced_volume must be in (0, 1]");
 
   auto mod = f.group("moduli");
   try {
@@ -153,6 +178,13 @@ MembraneFileData read_membrane_file(const std::string& path) {
   d.moduli.K_A = mod.attr_double("K_A_N_per_m") * N_per_m;
   d.moduli.K_V = mod.attr_double("K_V_N_per_m2") * Pa;
   d.moduli.kappa_per_KB = mod.attr_double("kappa_per_KB_um");
+  const std::pair<const char*, double> moduli[] = {{"K_S_N_per_m", d.moduli.K_S}, {"K_B_N", d.moduli.K_B},
+                                                   {"K_a_N_per_m", d.moduli.K_a}, {"K_A_N_per_m", d.moduli.K_A},
+                                                   {"K_V_N_per_m2", d.moduli.K_V},
+                                                   {"kappa_per_KB_um", d.moduli.kappa_per_KB}};
+  for (const auto& [name, v] : moduli)
+    if (!(v >= 0) || !std::isfinite(v)) mod.fail(std::string(name) + " = " + std::to_string(v) + ": must be finite and not negative");
+  if (!(d.moduli.K_S > 0)) mod.fail("K_S_N_per_m must be positive (the network holds the shape)");
 
   auto en = f.group("energies");
   for (const char* name : {"stretching", "bending", "local_area", "global_area", "volume"}) {

@@ -21,10 +21,45 @@ expect_error bad_choice "expected one of: capillary, channel, surface" --set geo
 expect_error no_surface "surface file not found" --set geometry.type=surface --set surface.file="$work/none.stl"
 expect_error shear_and_speed "set one of them, not both" --set geometry.type=channel --set channel.shear_stress=5 --set channel.plate_velocity=0.01
 expect_error strain_without_shear "key 'run.end_strain': needs geometry.type = \"channel\" with moving plates" --set run.end_strain=3
+mkdir -p "$work/a_dir"
+expect_error config_is_dir "is a directory; expected a TOML config file" "$work/a_dir"
+expect_error int_overflow "expected an integer within +-2147483647" --set cells.count=4294967896
 echo "not hdf5" >"$work/bad.h5"
 out=$("$fs" --resume "$work/bad.h5" 2>&1 >/dev/null); rc=$?
 if [[ $rc -eq 2 && "$out" == *"not an HDF5 file"* ]]; then echo "ok   bad_checkpoint: $out"
 else echo "FAIL bad_checkpoint: rc=$rc $out"; fails=$((fails + 1)); fi
+
+# issue #13, item 3: garbage surface files (gmsh threw a std::string: SIGABRT)
+head -c 3000 /dev/urandom >"$work/garbage.stl"
+head -c 3000 /dev/urandom >"$work/garbage.msh"
+expect_error garbage_stl "garbage.stl: gmsh cannot read it" --set geometry.type=surface --set surface.file="$work/garbage.stl"
+expect_error garbage_msh "garbage.msh: gmsh cannot read it" --set geometry.type=surface --set surface.file="$work/garbage.msh"
+
+# issue #13, item 3: checkpoints with out-of-range values (a species of 9 corrupted the heap)
+ck=$work/ck
+"$fs" --set geometry.type=channel --set channel.length=6 --set channel.height=5 --set channel.width=5 \
+  --set channel.plate_velocity=0.01 --set sph.dp=0.5 --set run.end_time=0.0005 --set run.vtk=false \
+  --set run.output_dir="$ck" >/dev/null 2>&1 || { echo "FAIL: the checkpoint for the bad-checkpoint cases"; fails=$((fails + 1)); }
+bad_checkpoint() {  # NAME MESSAGE-FRAGMENT PYTHON-STATEMENT (h: the open h5py.File)
+  local name=$1 want=$2 edit=$3
+  cp "$ck/checkpoint.h5" "$work/$name.h5"
+  /usr/bin/python3 -c "import h5py, numpy as np
+h = h5py.File('$work/$name.h5', 'r+')
+$edit
+h.close()"
+  local out rc
+  out=$("$fs" --resume "$work/$name.h5" --set run.output_dir="$work/out-$name" 2>&1 >/dev/null); rc=$?
+  if [[ $rc -eq 2 && "$out" == *"$want"* ]]; then echo "ok   $name: $out"
+  else echo "FAIL $name: rc=$rc (want 2, '$want'): $out"; fails=$((fails + 1)); fi
+}
+bad_checkpoint ck_species "field species: particle 3 holds 9" "h['particles/species'][3] = 9"
+bad_checkpoint ck_cell "field cell: particle 0 holds 7" "h['particles/cell'][0] = 7"
+bad_checkpoint ck_nan_x "field x: particle 5 holds a non-finite value" "h['particles/x'][5] = np.nan"
+bad_checkpoint ck_dup_id "appears twice" "h['particles/id'][1] = h['particles/id'][0]"
+bad_checkpoint ck_time "out of range (time nan" "h.attrs['time_us'] = np.nan"
+bad_checkpoint ck_steps "out of range" "h.attrs['steps'] = np.int64(-4)"
+bad_checkpoint ck_mass "mass and density must be positive" "h['particles/m'][2] = 0.0"
+bad_checkpoint ck_dp "dp_um" "h.attrs['dp_um'] = 7.0"
 
 if [[ $fails -ne 0 ]]; then echo "$fails failures"; exit 1; fi
 echo "all flowsolver bad-input cases give their error"

@@ -20,6 +20,8 @@ expect_error reduced_volume "key 'membrane.reduced_volume': expected a number in
 expect_error few_nodes "key 'mesh.nodes': expected an integer >= 12" --set mesh.nodes=8
 expect_error no_parse "config does not parse" "$work/broken.toml"
 expect_error missing_file "cannot open config file" "$work/nope.toml"
+expect_error config_is_dir "is a directory; expected a TOML config file" "$work"
+expect_error int_overflow "expected an integer within +-2147483647, got 4294967896" --set mesh.nodes=4294967896
 # an output path that cannot be written: a directory under a regular file
 touch "$work/file"
 out=$("$sg" --set output.dir="$work/file/sub" 2>&1 >/dev/null); rc=$?

@@ -1,0 +1,188 @@
+// Checkpoints of a run: what Runner writes (every particle field, the time-series so far, the
+// cells' diagnostics, the seeded spacing and the membrane file's digest) and how a run is
+// rebuilt from one. Every value read is checked before use: a checkpoint is a file, and a
+// file is untrusted (issue #13).
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "rbc/h5.hpp"
+#include "rbc/io.hpp"
+#include "rbc/units.hpp"
+#include "rbc/version.hpp"
+#include "runner.hpp"
+
+namespace rbc::flow {
+using namespace units;
+
+namespace {
+
+constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
+// 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest
+constexpr std::int64_t kCheckpointVersion = 3;
+
+template <class T>
+std::vector<std::int64_t> to_i64(const std::vector<T>& v) {
+  return std::vector<std::int64_t>(v.begin(), v.end());
+}
+
+}  // namespace
+
+void Runner::write_checkpoint(const std::string& path) {
+  io::AtomicFile af(path);
+  {
+    auto f = h5::File::create(af.tmp_path());
+    f.attr("schema", std::string(kCheckpointSchema));
+    f.attr("schema_version", kCheckpointVersion);
+    f.attr("version", version_string());
+    f.attr("scene", scene_.cfg.to_toml());
+    f.attr("dp_um", solver_->params().dp);  // as seeded (adjusted to the periodic length)
+    if (scene_.cells) f.attr("membrane_file_digest", io::file_digest(scene_.cfg.string("cells.membrane_file")));
+    f.attr("time_us", solver_->time);
+    f.attr("steps", static_cast<std::int64_t>(solver_->steps));
+    f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
+    f.attr("output_index", static_cast<std::int64_t>(output_index_));
+    f.attr("next_output_us", next_output_);
+    f.attr("next_sample_us", next_sample_);
+    f.attr("next_checkpoint_us", next_checkpoint_);
+    f.attr("pvd", vtk::pvd_to_string(pvd_));
+    auto b = f.create_group("box");
+    b.write("lo", std::vector<double>(scene_.box.lo.begin(), scene_.box.lo.end()), 0, "um");
+    b.write("hi", std::vector<double>(scene_.box.hi.begin(), scene_.box.hi.end()), 0, "um");
+    b.write("periodic", std::vector<std::int64_t>(scene_.box.periodic.begin(), scene_.box.periodic.end()), 0, "1");
+    auto g = f.create_group("particles");
+    particles_.for_each_field([&](const char* name, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      if constexpr (std::is_same_v<T, double>) g.write(name, v, 0, "internal (um, us, pg)");
+      else g.write(name, to_i64(v), 0, "1");
+    });
+    if (monitor_) monitor_->save(f.create_group("cells"));
+    auto s = f.create_group("series");
+    series_.for_each_column([&](const char* name, const std::vector<double>& v, const char* unit) { s.write(name, v, 0, unit); });
+    f.close();  // checked: a full disk fails here, before the commit
+  }
+  af.commit();
+}
+
+std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vector<std::string>& overrides,
+                                       std::ostream& log) {
+  auto f = h5::File::open_read(path);
+  if (!f.has_attr("schema") || f.attr_string("schema") != kCheckpointSchema)
+    throw io::IoError(path + ": not a flowsolver checkpoint");
+  if (f.attr_int("schema_version") != kCheckpointVersion)
+    throw io::IoError(path + ": checkpoint schema version " + std::to_string(f.attr_int("schema_version")) +
+                      ", this program reads " + std::to_string(kCheckpointVersion));
+  for (const auto& o : overrides)
+    if (o.rfind("run.", 0) != 0)
+      throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
+  auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  cfg.apply_overrides(overrides);
+  std::unique_ptr<Runner> rp(new Runner(log));
+  Runner& r = *rp;
+  r.dir_ = cfg.string("run.output_dir");
+  io::ensure_writable_dir(r.dir_);
+  const double dp = f.attr_double("dp_um");
+  if (!(dp > 0) || !std::isfinite(dp) || std::abs(dp - cfg.real("sph.dp")) > 0.05 * cfg.real("sph.dp"))
+    throw io::IoError(path + ": attribute dp_um = " + std::to_string(dp) + " is not within 5 % of the scene's sph.dp " +
+                      std::to_string(cfg.real("sph.dp")));
+  r.scene_ = build_scene(cfg, false, r.particles_, log, dp);
+  if (r.scene_.cells) {
+    // the cells' reference state comes from the membrane file: it must be the one the run began with
+    const std::string mf = cfg.string("cells.membrane_file");
+    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
+      throw io::IoError(mf + ": the membrane file changed since the run began (its digest differs from the one "
+                        "in " + path + "); resume with the original file, or start afresh");
+  }
+  auto b = f.group("box");
+  const auto lo = b.read_double("lo"), hi = b.read_double("hi");
+  const auto per = b.read_int("periodic");
+  for (int a = 0; a < 3; ++a) {
+    r.scene_.box.lo[a] = lo[a];
+    r.scene_.box.hi[a] = hi[a];
+    r.scene_.box.periodic[a] = per[a] != 0;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] > lo[a]))
+      b.fail("lo / hi must be finite with hi > lo on every axis");
+  auto g = f.group("particles");
+  const std::int64_t ncells = r.scene_.cells ? static_cast<std::int64_t>(r.scene_.cells->count()) : 0;
+  size_t n = 0;
+  r.particles_.for_each_field([&](const char* name, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    const std::string field(name);
+    if constexpr (std::is_same_v<T, double>) {
+      v = g.read_double(name);
+      for (size_t i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i])) g.fail("field " + field + ": particle " + std::to_string(i) + " holds a non-finite value");
+    } else {
+      const auto w = g.read_int(name);
+      // the integer fields' ranges, checked before they are narrowed and used as indices
+      const std::int64_t lo_ok = field == "cell" ? -1 : 0;
+      const std::int64_t hi_ok = field == "species" ? sph::kNumSpecies - 1
+                                 : field == "cell"  ? ncells - 1
+                                                    : std::numeric_limits<std::int32_t>::max();
+      for (size_t i = 0; i < w.size(); ++i)
+        if (w[i] < lo_ok || w[i] > hi_ok)
+          g.fail("field " + field + ": particle " + std::to_string(i) + " holds " + std::to_string(w[i]) +
+                 ", expected " + std::to_string(lo_ok) + " .. " + std::to_string(hi_ok));
+      v.assign(w.begin(), w.end());
+    }
+    if (n == 0) n = v.size();
+    if (v.size() != n) g.fail(std::string("field ") + name + " has the wrong length");
+  });
+  if (n == 0) g.fail("no particles");
+  {
+    const auto& P = r.particles_;
+    std::unordered_set<std::int64_t> ids;
+    for (size_t i = 0; i < n; ++i) {
+      if (!ids.insert(P.id[i]).second) g.fail("field id: " + std::to_string(P.id[i]) + " appears twice");
+      const auto sp = static_cast<sph::Species>(P.species[i]);
+      const bool in_cell = sp == sph::Species::membrane || sp == sph::Species::cytoplasm;
+      if (in_cell != (P.cell[i] >= 0))
+        g.fail("particle " + std::to_string(i) + ": species " + sph::species_name(sp) + " with cell " +
+               std::to_string(P.cell[i]));
+      if (!(P.m[i] > 0) || !(P.rho[i] > 0)) g.fail("particle " + std::to_string(i) + ": mass and density must be positive");
+    }
+  }
+  const double time = f.attr_double("time_us");
+  const auto steps = f.attr_int("steps"), rebuilds = f.attr_int("rebuilds");
+  r.output_index_ = f.attr_int("output_index");
+  r.next_output_ = f.attr_double("next_output_us");
+  r.next_sample_ = f.attr_double("next_sample_us");
+  r.next_checkpoint_ = f.attr_double("next_checkpoint_us");
+  if (!(time >= 0) || !std::isfinite(time) || steps < 0 || rebuilds < 0 || r.output_index_ < 0 ||
+      r.output_index_ > 100000000 || !std::isfinite(r.next_output_) || !std::isfinite(r.next_sample_) ||
+      !std::isfinite(r.next_checkpoint_))
+    throw io::IoError(path + ": time_us, steps, rebuilds, output_index or next_*_us out of range (time " +
+                      std::to_string(time) + " us, step " + std::to_string(steps) + ")");
+  r.pvd_ = vtk::pvd_from_string(f.attr_string("pvd"));
+  auto s = f.group("series");
+  r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
+  if (r.scene_.cells) {
+    r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
+    r.monitor_->load(f.group("cells"), path);
+  }
+  if (r.scene_.cells) {
+    // every node id of every cell names a membrane particle of that cell
+    std::unordered_map<std::int64_t, size_t> index;
+    for (size_t i = 0; i < n; ++i) index.emplace(r.particles_.id[i], i);
+    for (size_t c = 0; c < r.scene_.cells->count(); ++c)
+      for (auto id : r.scene_.cells->node_ids(c)) {
+        const auto it = index.find(id);
+        if (it == index.end() || static_cast<sph::Species>(r.particles_.species[it->second]) != sph::Species::membrane ||
+            r.particles_.cell[it->second] != static_cast<std::int32_t>(c))
+          throw io::IoError(path + ": /cells/node_ids: node id " + std::to_string(id) + " of cell " +
+                            std::to_string(c + 1) + " is not a membrane particle of that cell");
+      }
+  }
+  r.setup_solver(true);
+  r.solver_->time = time;
+  r.solver_->steps = steps;
+  r.solver_->rebuilds = rebuilds;
+  log << "resumed " << path << " at step " << r.solver_->steps << ", t = " << r.solver_->time / ms << " ms\n";
+  return rp;
+}
+
+}  // namespace rbc::flow
