@@ -8,7 +8,8 @@ add_library(flowsolver_lib
   cell_monitor.cpp
   scene.cpp
   runner.cpp
-  checkpoint.cpp)
+  checkpoint.cpp
+  run_size.cpp)
 target_include_directories(flowsolver_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowsolver_lib PUBLIC rbc_common PRIVATE Gmsh::gmsh CGAL::CGAL)
 

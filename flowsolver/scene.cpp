@@ -1,10 +1,13 @@
 #include "scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 #include <sstream>
 
 #include "rbc/units.hpp"
+#include "run_size.hpp"
 
 namespace rbc::flow {
 
@@ -131,6 +134,8 @@ const config::Schema& schema() {
     s.add({"run.vtk", Type::boolean, true, "", "Write particle VTK files.", {}, {}});
     real("run.progress_interval", 5.0, "s", "Wall-clock seconds between progress lines.");
     s.add({"run.max_steps", Type::integer, std::int64_t{0}, "", "Stop after this many steps (0: no limit).", at_least(0), {}});
+    real("run.max_memory", 0.0, "GB",
+         "Refuse a scene whose estimated memory exceeds this (0: 80 % of the machine's memory).", non_negative());
     return s;
   }();
   return s;
@@ -201,6 +206,15 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   };
   double max_radius = 0;
   Seeded seeded;
+  // the run's size from the scene, before gmsh or the seeding (lx, ly, lz: the bounding box)
+  const double limit = memory_limit_bytes(cfg.real("run.max_memory"));
+  auto check_size = [&](double lx, double ly, double lz, double mesh_area, double mesh_size, const std::string& keys) {
+    const RunSize rs =
+        estimate_run_size(lx, ly, lz, dp, cfg.real("sph.h_factor"), cfg.real("sph.skin"), mesh_area, mesh_size);
+    check_run_size(rs, limit, keys + ", sph.dp, sph.h_factor");
+    log << describe(rs, limit) << "\n";
+  };
+  const double wall = 2.0 * layers * dp;
   if (sc.type == "capillary") {
     CapillaryParams cp{cfg.real("capillary.length"), cfg.real("capillary.inlet_diameter"),
                        cfg.real("capillary.outlet_diameter"), cfg.real("capillary.constriction_diameter"),
@@ -209,6 +223,9 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     sc.profile.emplace(cp);  // throws std::invalid_argument for impossible geometry
     refuse_dp(cp.d_c, "narrowest section");
     const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : dp;
+    const double dmax = std::max(cp.d_in, cp.d_out);
+    check_size(cp.length, dmax + wall, dmax + wall, std::numbers::pi * dmax * cp.length, ms,
+               "capillary.length, capillary.inlet_diameter, capillary.outlet_diameter, capillary.mesh_size");
     sc.surface = build_capillary_surface(*sc.profile, ms);
     log << "capillary: L " << cp.length << " um, d_i " << cp.d_in << ", d_o " << cp.d_out << ", d_c " << cp.d_c
         << ", R " << cp.corner_radius << ", l " << cp.narrow_length << ", narrowest at x = " << cp.constriction_x
@@ -232,6 +249,8 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     }
     sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"), v};
     refuse_dp(sc.channel->height, "channel height");
+    check_size(sc.channel->length, sc.channel->height + wall, sc.channel->width, 0, 0,
+               "channel.length, channel.height, channel.width");
     sc.flow_length = sc.channel->length;
     sc.section_x = 0.5 * sc.channel->length;
     max_radius = 0.5 * sc.channel->height;
@@ -245,6 +264,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     sc.surface = load_surface(file, periodic);
     sc.query = std::make_unique<SurfaceQuery>(sc.surface);
     const Eigen::Vector3d lo = sc.surface.x.rowwise().minCoeff(), hi = sc.surface.x.rowwise().maxCoeff();
+    check_size(hi(0) - lo(0) + wall, hi(1) - lo(1) + wall, hi(2) - lo(2) + wall, 0, 0, "surface.file's extent");
     sc.flow_length = hi(0) - lo(0);
     sc.section_x = cfg.real("surface.section_x") >= 0 ? cfg.real("surface.section_x") : 0.5 * (lo(0) + hi(0));
     max_radius = 0.5 * std::max(hi(1) - lo(1), hi(2) - lo(2));

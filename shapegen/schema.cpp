@@ -6,7 +6,8 @@ const config::Schema& schema() {
   using namespace config;
   static const Schema s = [] {
     Schema s;
-    s.add({"mesh.nodes", Type::integer, std::int64_t{954}, "", "Nodes of the triangulated sphere.", at_least(12), {}});
+    s.add({"mesh.nodes", Type::integer, std::int64_t{954}, "", "Nodes of the triangulated sphere (at most 200000).",
+           in_range(12, 200000, true, true), {}});
     s.add({"mesh.radius", Type::real, 3.1, "um", "Radius of the initial sphere.", positive(), {}});
     s.add({"membrane.K_S", Type::real, 1e-6, "N/m", "Spring constant (stretching/compression).", positive(), {}});
     s.add({"membrane.K_B", Type::real, 1e-10, "N", "Bending constant (published form; helfrich uses kappa = c K_B).", positive(), {}});

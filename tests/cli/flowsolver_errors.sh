@@ -21,6 +21,13 @@ expect_error bad_choice "expected one of: capillary, channel, surface" --set geo
 expect_error no_surface "surface file not found" --set geometry.type=surface --set surface.file="$work/none.stl"
 expect_error shear_and_speed "set one of them, not both" --set geometry.type=channel --set channel.shear_stress=5 --set channel.plate_velocity=0.01
 expect_error strain_without_shear "key 'run.end_strain': needs geometry.type = \"channel\" with moving plates" --set run.end_strain=3
+# issue #13, item 4: a scene too large is refused from its estimate, before gmsh or the seeding
+expect_error huge_dp "the wall mesh would need more than 2e7 triangles" --set sph.dp=0.01
+expect_error huge_channel "more memory than the limit" --set geometry.type=channel --set sph.dp=0.01
+expect_error huge_h "more memory than the limit" --set sph.h_factor=100
+expect_error huge_mesh "the wall mesh would need more than 2e7 triangles" --set capillary.mesh_size=0.001
+expect_error huge_length "size estimate: 2.4e+12 particles" --set capillary.length=1e9
+expect_error max_memory "more memory than the limit" --set run.max_memory=0.01
 mkdir -p "$work/a_dir"
 expect_error config_is_dir "is a directory; expected a TOML config file" "$work/a_dir"
 expect_error int_overflow "expected an integer within +-2147483647" --set cells.count=4294967896

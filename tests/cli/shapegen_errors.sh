@@ -17,10 +17,11 @@ expect_error unknown_key "unknown key 'membrane.K_Z'; valid keys: mesh.nodes" "$
 expect_error negative_modulus "key 'membrane.K_S': expected a positive number (N/m)" "$work/negmod.toml"
 expect_error zero_radius "key 'mesh.radius': expected a positive number (um)" --set mesh.radius=0
 expect_error reduced_volume "key 'membrane.reduced_volume': expected a number in (0, 1]" --set membrane.reduced_volume=0
-expect_error few_nodes "key 'mesh.nodes': expected an integer >= 12" --set mesh.nodes=8
+expect_error few_nodes "key 'mesh.nodes': expected a number in [12, 200000], got 8" --set mesh.nodes=8
 expect_error no_parse "config does not parse" "$work/broken.toml"
 expect_error missing_file "cannot open config file" "$work/nope.toml"
 expect_error config_is_dir "is a directory; expected a TOML config file" "$work"
+expect_error too_many_nodes "key 'mesh.nodes': expected a number in [12, 200000]" --set mesh.nodes=100000000
 expect_error int_overflow "expected an integer within +-2147483647, got 4294967896" --set mesh.nodes=4294967896
 # an output path that cannot be written: a directory under a regular file
 touch "$work/file"
