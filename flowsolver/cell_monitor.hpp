@@ -88,6 +88,8 @@ class CellMonitor {
   std::string outcome(bool finished) const;
   // cells.csv, cell_events.csv and cells.h5 (every sample so far, the events, the outcome).
   void write_tables(const std::string& dir, bool finished) const;
+  // A run resumed into another output directory: cells.pvd lists the earlier files there.
+  void rebase_outputs(const std::string& from, const std::string& to) { pvd_ = vtk::rebased(pvd_, from, to); }
   // One cells_NNNNNN.vtp of the membranes now and its cells.pvd entry.
   void write_shapes(const std::string& dir, const sph::ParticleSet& p, double time_ms);
   // Checkpoint: node ids, tracks, reference, rows and the VTK series so far.

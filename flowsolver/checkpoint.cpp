@@ -78,11 +78,13 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     if (o.rfind("run.", 0) != 0)
       throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
   auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  const std::string first_dir = cfg.string("run.output_dir");  // where the run wrote so far
   cfg.apply_overrides(overrides);
   std::unique_ptr<Runner> rp(new Runner(log));
   Runner& r = *rp;
   r.dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(r.dir_);
+  if (const int n = io::remove_stale_temporaries(r.dir_)) log << "removed " << n << " temporaries left by a killed run in " << r.dir_ << "\n";
   const double dp = f.attr_double("dp_um");
   if (!(dp > 0) || !std::isfinite(dp) || std::abs(dp - cfg.real("sph.dp")) > 0.05 * cfg.real("sph.dp"))
     throw io::IoError(path + ": attribute dp_um = " + std::to_string(dp) + " is not within 5 % of the scene's sph.dp " +
@@ -157,12 +159,13 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
       !std::isfinite(r.next_checkpoint_))
     throw io::IoError(path + ": time_us, steps, rebuilds, output_index or next_*_us out of range (time " +
                       std::to_string(time) + " us, step " + std::to_string(steps) + ")");
-  r.pvd_ = vtk::pvd_from_string(f.attr_string("pvd"));
+  r.pvd_ = vtk::rebased(vtk::pvd_from_string(f.attr_string("pvd")), first_dir, r.dir_);
   auto s = f.group("series");
   r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
   if (r.scene_.cells) {
     r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
     r.monitor_->load(f.group("cells"), path);
+    r.monitor_->rebase_outputs(first_dir, r.dir_);
   }
   if (r.scene_.cells) {
     // every node id of every cell names a membrane particle of that cell

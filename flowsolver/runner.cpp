@@ -23,6 +23,12 @@ using namespace units;
 
 namespace {
 
+// The first multiple of `interval` after t: samples and outputs stay on one time grid, also
+// after a stop at an off-grid time and a resume to a later end time.
+double next_on_grid(double t, double interval) {
+  return (std::floor(t / interval * (1 + 1e-12)) + 1.0) * interval;
+}
+
 // The only process-wide state: the signal flag (a handler can do nothing else safely).
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int s) { g_signal = s; }
@@ -32,6 +38,7 @@ extern "C" void on_signal(int s) { g_signal = s; }
 Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
   dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(dir_);
+  if (const int n = io::remove_stale_temporaries(dir_)) log_ << "removed " << n << " temporaries left by a killed run in " << dir_ << "\n";
   scene_ = build_scene(cfg, true, particles_, log_);
   // the resolved scene (every key, overrides applied): `flowsolver scene.toml` reruns it
   io::write_text_file((fs::path(dir_) / "scene.toml").string(),
@@ -115,7 +122,7 @@ void Runner::sample() {
   if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms);
   const double si = scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
                                                                 : 0.1 * scene_.cfg.real("run.output_interval") * ms;
-  next_sample_ = solver_->time + si;
+  next_sample_ = next_on_grid(solver_->time, si);
 }
 
 void Runner::write_series() {
@@ -154,7 +161,7 @@ void Runner::write_outputs() {
   }
   write_series();
   last_output_ = solver_->time;
-  next_output_ = solver_->time + scene_.cfg.real("run.output_interval") * ms;
+  next_output_ = next_on_grid(solver_->time, scene_.cfg.real("run.output_interval") * ms);
   if (!scene_.cfg.boolean("run.vtk")) return;
   const auto& p = particles_;
   const bool moving_walls = scene_.channel && scene_.channel->plate_velocity != 0;
@@ -280,7 +287,7 @@ RunStatus Runner::run() {
   }
   finished_ = status == RunStatus::finished;
   if (status != RunStatus::unstable && last_output_ != solver_->time) {
-    sample();
+    if (series_.time.empty() || series_.time.back() != solver_->time / ms) sample();  // once per time
     write_outputs();
     if (!message_.empty() && status == RunStatus::finished) status = RunStatus::unstable;
   } else {

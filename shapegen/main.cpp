@@ -61,6 +61,8 @@ int run(const config::Config& cfg) {
   if (name.empty() || name.find('/') != std::string::npos)
     throw config::ConfigError("key 'output.name': expected a file base name without '/', got \"" + name + "\"");
   io::ensure_writable_dir(dir);
+  if (const int n = io::remove_stale_temporaries(dir))
+    std::printf("removed %d temporaries left by a killed run in %s\n", n, dir.c_str());
   const fs::path base = fs::path(dir) / name;
 
   const int nodes = static_cast<int>(cfg.integer("mesh.nodes"));

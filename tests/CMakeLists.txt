@@ -45,6 +45,8 @@ add_test(NAME paraview_opens_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/pv
 set_tests_properties(paraview_opens_run PROPERTIES LABELS paraview)
 add_test(NAME full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/full_disk.sh $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver>)
 set_tests_properties(full_disk PROPERTIES LABELS cli)
+add_test(NAME kill9_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill9.sh $<TARGET_FILE:flowsolver>)
+set_tests_properties(kill9_resume PROPERTIES LABELS cli)
 add_test(NAME flowsolver_signal_checkpoint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_signal.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(flowsolver_signal_checkpoint PROPERTIES LABELS cli)
 # S1 shear flow at the quick preset (slow: about 15 minutes on 2 cores).

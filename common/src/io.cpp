@@ -1,6 +1,7 @@
 #include "rbc/io.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -58,6 +59,23 @@ void write_bytes_checked(const std::string& tmp, const std::string& what, const 
     done += static_cast<size_t>(w);
   }
   if (::close(fd) != 0) throw WriteError(what + ": close failed: " + std::strerror(errno));
+}
+
+int remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  int removed = 0;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const size_t k = name.rfind(".tmp-");
+    if (k == std::string::npos || k + 5 >= name.size()) continue;
+    const std::string pid = name.substr(k + 5);
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+    const auto p = static_cast<pid_t>(std::stol(pid));
+    if (p == ::getpid() || ::kill(p, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
 }
 
 std::string file_digest(const fs::path& path) {

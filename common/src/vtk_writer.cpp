@@ -13,6 +13,7 @@
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <filesystem>
 #include <sstream>
 
 #include "rbc/io.hpp"
@@ -128,6 +129,15 @@ std::vector<PvdEntry> pvd_from_string(const std::string& text) {
   std::string file;
   while (s >> t >> file) v.push_back({t, file});
   return v;
+}
+
+std::vector<PvdEntry> rebased(std::vector<PvdEntry> entries, const std::string& from, const std::string& to) {
+  namespace fs = std::filesystem;
+  const fs::path a = fs::absolute(from).lexically_normal(), b = fs::absolute(to).lexically_normal();
+  if (a == b) return entries;
+  for (auto& e : entries)
+    if (fs::path(e.file).is_relative()) e.file = (a / e.file).lexically_normal().lexically_relative(b).string();
+  return entries;
 }
 
 }  // namespace rbc::vtk

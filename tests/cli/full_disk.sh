@@ -11,32 +11,7 @@ trap 'rm -rf "$work"' EXIT
 fails=0
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
 
-# every file in $1 readable: HDF5 opens, VTK XML ends with </VTKFile>, CSV/TOML end with a newline
-check_files() {
-  /usr/bin/python3 - "$1" <<'PY'
-import glob, os, sys
-import h5py
-bad = []
-for f in sorted(glob.glob(os.path.join(sys.argv[1], "*"))):
-    name = os.path.basename(f)
-    if ".tmp-" in name:
-        bad.append(f"{name}: temporary left behind")
-    elif name.endswith(".h5"):
-        try:
-            with h5py.File(f, "r") as h:
-                h.attrs["version"]
-        except Exception as e:
-            bad.append(f"{name}: {e}")
-    elif name.endswith((".vtu", ".vtp", ".pvd")):
-        if not open(f, "rb").read().rstrip().endswith(b"</VTKFile>"):
-            bad.append(f"{name}: truncated")
-    elif not open(f, "rb").read().endswith(b"\n"):
-        bad.append(f"{name}: truncated")
-for b in bad:
-    print("  bad file:", b)
-sys.exit(1 if bad else 0)
-PY
-}
+source "$(dirname "$0")/check_outputs.sh"
 
 # run "$@" with a file size limit of $1 kB
 limited() {

@@ -38,6 +38,10 @@ class AtomicFile {
 // IoError naming the directory otherwise.
 void ensure_writable_dir(const std::filesystem::path& dir);
 
+// Removes the temporaries (<name>.tmp-<pid>) in `dir` left by a process that no longer runs
+// (a kill -9, a power cut); a live process's temporaries stay. Returns how many it removed.
+int remove_stale_temporaries(const std::filesystem::path& dir);
+
 // Writes text atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 

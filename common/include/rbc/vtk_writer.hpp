@@ -35,4 +35,8 @@ void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
 std::string pvd_to_string(const std::vector<PvdEntry>& entries);
 std::vector<PvdEntry> pvd_from_string(const std::string& text);
 
+// The entries of a .pvd in directory `from`, made relative to directory `to` (a run resumed
+// into a new output directory lists the files it wrote before in the old one).
+std::vector<PvdEntry> rebased(std::vector<PvdEntry> entries, const std::string& from, const std::string& to);
+
 }  // namespace rbc::vtk
