@@ -19,6 +19,14 @@ if(RBC_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# AddressSanitizer + UndefinedBehaviorSanitizer build (make -C pipelines test-sanitize): every
+# finding stops the program (no recovery), so a test fails on it.
+option(RBC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(RBC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ---- dependencies (Debian packages; see scripts/install-deps.sh) ----
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt CONFIG REQUIRED)
