@@ -29,7 +29,7 @@ FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
 PVSTAMP := $(BUILD)/.deps-paraview-ok
 
-.PHONY: all demo test test-long deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
+.PHONY: all demo test test-long test-sanitize fuzz deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
 
 all: demo
 
@@ -50,6 +50,37 @@ $(PVSTAMP): $(ROOT)/scripts/install-deps.sh
 
 test: build $(PVSTAMP)
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1500 -LE long
+
+# Sanitizers (issue #13): an AddressSanitizer + UndefinedBehaviorSanitizer build in
+# build-sanitize running the unit tests (rbc_tests), the SPH tests (flow_tests) and the CLI
+# bad-input and full-disk tests; any finding stops the program and fails the target.
+SANBUILD ?= $(ROOT)/build-sanitize
+test-sanitize: deps
+	cmake -S $(ROOT) -B $(SANBUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRBC_SANITIZE=ON -DRBC_BUILD_BENCH=OFF >/dev/null
+	cmake --build $(SANBUILD) -j $(JOBS) --target rbc_tests flow_tests shapegen flowsolver
+	export ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 && \
+	  $(SANBUILD)/tests/rbc_tests --gtest_brief=1 && $(SANBUILD)/tests/flow_tests --gtest_brief=1 && \
+	  $(ROOT)/tests/cli/shapegen_errors.sh $(SANBUILD)/shapegen/shapegen >/dev/null && \
+	  $(ROOT)/tests/cli/flowsolver_errors.sh $(SANBUILD)/flowsolver/flowsolver >/dev/null && \
+	  $(ROOT)/tests/cli/full_disk.sh $(SANBUILD)/shapegen/shapegen $(SANBUILD)/flowsolver/flowsolver >/dev/null && \
+	  echo "test-sanitize: unit, SPH and CLI tests clean under ASan + UBSan"
+
+# Fuzzing (issue #13): the libFuzzer targets of fuzz/ built with clang in build-fuzz, each run
+# for FUZZ_SECONDS from a copy of its committed seed corpus (fuzz/corpus/<name>); a crash, a
+# sanitizer finding or a failed check stops it with the input saved in build-fuzz/crash-*.
+FUZZBUILD ?= $(ROOT)/build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := config membrane
+fuzz: deps
+	$(ROOT)/scripts/install-deps.sh --with-clang
+	cmake -S $(ROOT) -B $(FUZZBUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+	  -DRBC_FUZZ=ON -DRBC_BUILD_TESTS=OFF -DRBC_BUILD_BENCH=OFF -DRBC_NATIVE=OFF >/dev/null
+	cmake --build $(FUZZBUILD) -j $(JOBS) $(foreach t,$(FUZZ_TARGETS),--target fuzz_$(t))
+	for t in $(FUZZ_TARGETS); do \
+	  rm -rf $(FUZZBUILD)/corpus-$$t && cp -r $(ROOT)/fuzz/corpus/$$t $(FUZZBUILD)/corpus-$$t && \
+	  (cd $(FUZZBUILD) && ASAN_OPTIONS=detect_leaks=0 ./fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+	    corpus-$$t 2>&1 | tail -n 12) || exit 1; \
+	done
 
 # The tests too long for the suite (label long: S1 at 5 and 10 Pa, S2 at the quick preset with
 # five cells; about 20 and 25 minutes alone on 2 cores), one after the other.

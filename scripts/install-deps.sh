@@ -1,18 +1,24 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project needs, only those that are missing.
-# Never prompts. Usage: scripts/install-deps.sh [--with-paraview]
+# Never prompts. Usage: scripts/install-deps.sh [--with-paraview] [--with-clang]
 set -euo pipefail
 
 pkgs=(cmake g++ make pkg-config
       libeigen3-dev libnlopt-cxx-dev libcgal-dev libgmp-dev libmpfr-dev
       libgmsh-dev libhdf5-dev libvtk9-dev
       libgtest-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
-      python3-numpy python3-matplotlib python3-h5py)
+      python3-numpy python3-scipy python3-matplotlib python3-h5py)
 with_paraview=0
-if [[ "${1:-}" == "--with-paraview" ]]; then
-  with_paraview=1
-  pkgs+=(paraview xvfb xauth libgl1-mesa-dri)
-fi
+for opt in "$@"; do
+  case $opt in
+    --with-paraview)
+      with_paraview=1
+      pkgs+=(paraview xvfb xauth libgl1-mesa-dri)
+      ;;
+    --with-clang) pkgs+=(clang libclang-rt-14-dev) ;;  # libFuzzer (make -C pipelines fuzz)
+    *) echo "install-deps: unknown option '$opt' (--with-paraview, --with-clang)" >&2; exit 2 ;;
+  esac
+done
 
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi

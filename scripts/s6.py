@@ -300,7 +300,10 @@ def report(study, pressures, tol, preset, fit_b=1.0):
             note = f"fit to {fit['n']} passed points, b " + ("free" if fit["b_free"] else f"fixed at {fit_b:g}")
         if lo is None and passed:
             note += "; no diameter blocked: d* below the smallest run"
-        summary.append({"p": p, "fit": fit, "lo": lo, "hi": hi, "runs": len(runs), "note": note,
+        done = [r for r in runs if r["outcome"] != "missing"]
+        if len(done) < len(runs):
+            note += f"; {len(runs) - len(done)} run(s) not finished"
+        summary.append({"p": p, "fit": fit, "lo": lo, "hi": hi, "runs": len(done), "note": note,
                         "wall": sum(r["wall_s"] for r in runs if not math.isnan(r["wall_s"]))})
     versions = sorted({r["version"] for r in rows if r["version"]})
     limits = [r["limit"] for r in rows if not math.isnan(r["limit"])]
