@@ -164,7 +164,7 @@ TEST(Config, ErrorsNameFileKeyAndExpectation) {
   e = error_of("[membrane]\nreduced_volume = 1.2\n");
   EXPECT_NE(e.find("(0, 1]"), std::string::npos) << e;
   e = error_of("[mesh]\nnodes = 11\n");
-  EXPECT_NE(e.find("an integer >= 12"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number in [12, 200000], got 11"), std::string::npos) << e;
   e = error_of("[mesh]\nnodes = 6.5\n");
   EXPECT_NE(e.find("expected an integer"), std::string::npos) << e;
   e = error_of("[membrane]\nbending = \"kantor\"\n");
