@@ -11,6 +11,7 @@
 #include <cstring>
 #include <string>
 
+#include "rbc/io.hpp"
 #include "rbc/membrane_file.hpp"
 #include "rbc/measures.hpp"
 #include "rest_shape.hpp"
@@ -53,7 +54,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 5: d.moduli.K_S = v; break;
       case 6: d.ref.A0 = v; break;
       case 7: d.reduced_volume = v; break;
-      case 8: d.topo.triangles[idx % d.topo.triangles.size()][idx % 3] = static_cast<int>(v); break;
+      case 8: {  // a node index: the value's low 32 bits
+        std::int32_t k;
+        std::memcpy(&k, &v, sizeof k);
+        d.topo.triangles[idx % d.topo.triangles.size()][idx % 3] = k;
+        break;
+      }
     }
   }
   static const std::string path = "/tmp/fuzz_membrane_" + std::to_string(::getpid()) + ".h5";
