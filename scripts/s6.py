@@ -365,16 +365,8 @@ def plot(study, rows, summary, limit, versions, preset):
             x = np.linspace(fit["d_star"] + 0.02 * (9 - fit["d_star"]), max(x for x, _ in pts), 200)
             ax.plot(x, divergent(x, fit["t_inf"], fit["a"], fit["d_star"], fit["b"]), "-", color=c, lw=1)
             ax.axvline(fit["d_star"], color=c, ls=":", lw=1)
-    if not math.isnan(limit):
-        ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
-    ax.set_xlabel("stenosis diameter $d_c$ (µm)")
-    ax.set_ylabel("outlet time of the 1st RBC (ms)")
-    ax.set_title("S6: outlet time against stenosis diameter (dotted: fitted d*)")
-    ax.legend(fontsize=8)
-    fig.text(0.01, 0.01, foot, fontsize=7, color="0.4")
-    fig.tight_layout()
-    fig.savefig(os.path.join(study, "s6_times.png"), dpi=110)
-    plt.close(fig)
+    finish(plt, fig, ax, limit, "outlet time of the 1st RBC (ms)",
+           "S6: outlet time against stenosis diameter (dotted: fitted d*)", foot, os.path.join(study, "s6_times.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     style = {"passed": ("o", "tab:green"), "blocked": ("x", "tab:red"), "not passed by T_max": ("s", "tab:orange"),
@@ -383,15 +375,21 @@ def plot(study, rows, summary, limit, versions, preset):
         pts = [(r["d"], r["p"]) for r in rows if r["outcome"] == outcome]
         if pts:
             ax.scatter([x for x, _ in pts], [y for _, y in pts], marker=m, color=c, label=outcome, s=45)
+    finish(plt, fig, ax, limit, "inlet pressure $p_{in}$ (Pa)", "S6: passed / blocked map", foot,
+           os.path.join(study, "s6_map.png"))
+
+
+def finish(plt, fig, ax, limit, ylabel, title, foot, path):
+    """The parts both S6 plots share: the geometric limit, the d_c axis, title, legend, footnote."""
     if not math.isnan(limit):
         ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
     ax.set_xlabel("stenosis diameter $d_c$ (µm)")
-    ax.set_ylabel("inlet pressure $p_{in}$ (Pa)")
-    ax.set_title("S6: passed / blocked map")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.legend(fontsize=8)
     fig.text(0.01, 0.01, foot, fontsize=7, color="0.4")
     fig.tight_layout()
-    fig.savefig(os.path.join(study, "s6_map.png"), dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
