@@ -192,7 +192,7 @@ std::vector<double> Cells::content_volumes(const sph::ParticleSet& p) const {
   for (size_t i = 0; i < p.size(); ++i) {
     if (p.cell[i] < 0 || static_cast<size_t>(p.cell[i]) >= v.size()) continue;
     const auto s = static_cast<Species>(p.species[i]);
-    const double w = s == Species::cytoplasm ? 1.0 : s == Species::membrane ? 0.5 : 0.0;
+    const double w = sph::content_share(s);
     v[static_cast<size_t>(p.cell[i])] += w * p.m[i] / p.rho[i];
   }
   return v;

@@ -603,8 +603,7 @@ std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) 
   // a particle's share of its cell's content volume: cytoplasm whole, membrane half
   const auto share = [&](size_t i) -> double {
     if (p_.cell[i] < 0 || static_cast<size_t>(p_.cell[i]) >= ncells) return 0;
-    const auto s = static_cast<Species>(p_.species[i]);
-    return s == Species::cytoplasm ? 1.0 : s == Species::membrane ? 0.5 : 0.0;
+    return sph::content_share(static_cast<Species>(p_.species[i]));
   };
   // d(m / rho)/dt = -m / rho^2 drho/dt, into the cause's slot
   const auto add = [&](std::vector<VolumeRates>& acc, size_t i, double cont, double dself, double dacross) {

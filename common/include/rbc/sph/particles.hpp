@@ -22,6 +22,13 @@ inline const char* species_name(Species s) {
   return "?";
 }
 
+// A particle's share of its cell's content volume (m / rho of it counts towards the cell): the
+// cytoplasm whole, a membrane particle half (its shell straddles the surface), else nothing.
+// Cells::content_volumes and SphSolver::cell_volume_rates both use it.
+inline double content_share(Species s) {
+  return s == Species::cytoplasm ? 1.0 : s == Species::membrane ? 0.5 : 0.0;
+}
+
 struct ParticleSet {
   std::vector<double> x, y, z;     // position (um)
   std::vector<double> vx, vy, vz;  // velocity (um/us = m/s); walls: extrapolated (Adami)
