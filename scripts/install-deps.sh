@@ -15,7 +15,7 @@ for opt in "$@"; do
       with_paraview=1
       pkgs+=(paraview xvfb xauth libgl1-mesa-dri)
       ;;
-    --with-clang) pkgs+=(clang libclang-rt-14-dev) ;;  # libFuzzer (make -C pipelines fuzz)
+    --with-clang) pkgs+=(clang libclang-rt-14-dev libomp-dev) ;;  # libFuzzer, sanitizers, OpenMP for clang
     *) echo "install-deps: unknown option '$opt' (--with-paraview, --with-clang)" >&2; exit 2 ;;
   esac
 done
