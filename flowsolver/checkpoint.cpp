@@ -39,7 +39,7 @@ void Runner::write_checkpoint(const std::string& path) {
     f.attr("version", version_string());
     f.attr("scene", scene_.cfg.to_toml());
     f.attr("dp_um", solver_->params().dp);  // as seeded (adjusted to the periodic length)
-    if (scene_.cells) f.attr("membrane_file_digest", io::file_digest(scene_.cfg.string("cells.membrane_file")));
+    if (scene_.cells) f.attr("membrane_file_digest", membrane_digest_);  // the file the run began with
     f.attr("time_us", solver_->time);
     f.attr("steps", static_cast<std::int64_t>(solver_->steps));
     f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
@@ -93,7 +93,8 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   if (r.scene_.cells) {
     // the cells' reference state comes from the membrane file: it must be the one the run began with
     const std::string mf = cfg.string("cells.membrane_file");
-    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
+    r.membrane_digest_ = f.attr_string("membrane_file_digest");
+    if (r.membrane_digest_ != io::file_digest(mf))
       throw io::IoError(mf + ": the membrane file changed since the run began (its digest differs from the one "
                         "in " + path + "); resume with the original file, or start afresh");
   }

@@ -49,7 +49,10 @@ Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
     log_ << "particles: " << particles_.size() - wall << " moving, " << wall << " wall\n";
   }
   setup_solver(false);
-  if (scene_.cells) monitor_ = std::make_unique<CellMonitor>(scene_);
+  if (scene_.cells) {
+    monitor_ = std::make_unique<CellMonitor>(scene_);
+    membrane_digest_ = io::file_digest(cfg.string("cells.membrane_file"));
+  }
   if (scene_.query) {
     const Topology t = Topology::from_triangles(static_cast<int>(scene_.surface.x.cols()), scene_.surface.triangles);
     vtk::write_surface((fs::path(dir_) / "wall.vtp").string(), t, scene_.surface.x, {},

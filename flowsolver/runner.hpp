@@ -77,6 +77,7 @@ class Runner {
   long output_index_ = 0;
   double last_output_ = -1, next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;
+  std::string membrane_digest_;  // of the membrane file the run began with (cells only)
 };
 
 }  // namespace rbc::flow

@@ -14,7 +14,6 @@
 set -euo pipefail
 dir=${RBC_SLURM_DIR:-/tmp/rbc-slurm}
 conf=$dir/slurm.conf
-here=$(cd "$(dirname "$0")" && pwd)
 
 need_root() {
   if [[ $(id -u) -ne 0 ]]; then
@@ -131,4 +130,3 @@ case ${1:-} in
     exit 2
     ;;
 esac
-: "$here"
