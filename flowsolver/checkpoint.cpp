@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <limits>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "rbc/h5.hpp"
 #include "rbc/io.hpp"
@@ -101,14 +100,14 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   auto b = f.group("box");
   const auto lo = b.read_double("lo"), hi = b.read_double("hi");
   const auto per = b.read_int("periodic");
+  if (lo.size() != 3 || hi.size() != 3 || per.size() != 3) b.fail("lo, hi and periodic must hold 3 values");
   for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] > lo[a]))
+      b.fail("lo / hi must be finite with hi > lo on every axis");
     r.scene_.box.lo[a] = lo[a];
     r.scene_.box.hi[a] = hi[a];
     r.scene_.box.periodic[a] = per[a] != 0;
   }
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] > lo[a]))
-      b.fail("lo / hi must be finite with hi > lo on every axis");
   auto g = f.group("particles");
   const std::int64_t ncells = r.scene_.cells ? static_cast<std::int64_t>(r.scene_.cells->count()) : 0;
   size_t n = 0;
@@ -136,11 +135,11 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     if (v.size() != n) g.fail(std::string("field ") + name + " has the wrong length");
   });
   if (n == 0) g.fail("no particles");
+  std::unordered_map<std::int64_t, size_t> index;  // particle id -> index (ids unique)
   {
     const auto& P = r.particles_;
-    std::unordered_set<std::int64_t> ids;
     for (size_t i = 0; i < n; ++i) {
-      if (!ids.insert(P.id[i]).second) g.fail("field id: " + std::to_string(P.id[i]) + " appears twice");
+      if (!index.emplace(P.id[i], i).second) g.fail("field id: " + std::to_string(P.id[i]) + " appears twice");
       const auto sp = static_cast<sph::Species>(P.species[i]);
       const bool in_cell = sp == sph::Species::membrane || sp == sph::Species::cytoplasm;
       if (in_cell != (P.cell[i] >= 0))
@@ -167,11 +166,7 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
     r.monitor_->load(f.group("cells"), path);
     r.monitor_->rebase_outputs(first_dir, r.dir_);
-  }
-  if (r.scene_.cells) {
     // every node id of every cell names a membrane particle of that cell
-    std::unordered_map<std::int64_t, size_t> index;
-    for (size_t i = 0; i < n; ++i) index.emplace(r.particles_.id[i], i);
     for (size_t c = 0; c < r.scene_.cells->count(); ++c)
       for (auto id : r.scene_.cells->node_ids(c)) {
         const auto it = index.find(id);

@@ -23,13 +23,11 @@ void Handle::reset() {
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 namespace {
-// the file a message names: the final name of an io::AtomicFile's temporary (<name>.tmp-<pid>)
+// the file a message names: the final name of an io::AtomicFile's temporary
 std::string shown(const std::string& file) {
-  const size_t k = file.rfind(".tmp-");
-  if (k == std::string::npos || k + 5 >= file.size()) return file;
-  for (size_t i = k + 5; i < file.size(); ++i)
-    if (file[i] < '0' || file[i] > '9') return file;
-  return file.substr(0, k);
+  std::string name = file;
+  io::temporary_pid(file, &name);
+  return name;
 }
 }  // namespace
 

@@ -61,16 +61,22 @@ void write_bytes_checked(const std::string& tmp, const std::string& what, const 
   if (::close(fd) != 0) throw WriteError(what + ": close failed: " + std::strerror(errno));
 }
 
+long temporary_pid(const std::string& path, std::string* final_name) {
+  const size_t k = path.rfind(".tmp-");
+  if (k == std::string::npos || k + 5 >= path.size() || path.size() - (k + 5) > 9) return -1;
+  const std::string pid = path.substr(k + 5);
+  if (pid.find_first_not_of("0123456789") != std::string::npos) return -1;
+  if (final_name) *final_name = path.substr(0, k);
+  return std::stol(pid);
+}
+
 int remove_stale_temporaries(const fs::path& dir) {
   std::error_code ec;
   int removed = 0;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const size_t k = name.rfind(".tmp-");
-    if (k == std::string::npos || k + 5 >= name.size()) continue;
-    const std::string pid = name.substr(k + 5);
-    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
-    const auto p = static_cast<pid_t>(std::stol(pid));
+    const long pid = temporary_pid(it->path().filename().string());
+    if (pid < 0) continue;
+    const auto p = static_cast<pid_t>(pid);
     if (p == ::getpid() || ::kill(p, 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
     std::error_code rm;
     if (fs::remove(it->path(), rm)) ++removed;

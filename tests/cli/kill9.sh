@@ -37,7 +37,11 @@ print(" ".join(str(x) for x in parts), len(t))
 PY
 }
 
+# a temporary of a process that no longer runs (pid 999999) is removed; another name is kept
+mkdir -p "$work/ref" && touch "$work/ref/flow.h5.tmp-999999" "$work/ref/notes.tmp-abc"
 "$fs" "${args[@]}" --set run.output_dir="$work/ref" > "$work/ref.log" 2>&1 || { fail "reference run: exit $?"; exit 1; }
+[[ ! -e $work/ref/flow.h5.tmp-999999 && -e $work/ref/notes.tmp-abc ]] || fail "stale temporary handling"
+rm -f "$work/ref/notes.tmp-abc"
 want=$(state "$work/ref") || { fail "reference state"; exit 1; }
 
 for seed in 1 2 3 4; do

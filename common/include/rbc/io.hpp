@@ -38,6 +38,10 @@ class AtomicFile {
 // IoError naming the directory otherwise.
 void ensure_writable_dir(const std::filesystem::path& dir);
 
+// The pid in an AtomicFile temporary's name (<name>.tmp-<pid>), or -1 for any other name;
+// `final_name` is then set to <name> (left unchanged otherwise).
+long temporary_pid(const std::string& path, std::string* final_name = nullptr);
+
 // Removes the temporaries (<name>.tmp-<pid>) in `dir` left by a process that no longer runs
 // (a kill -9, a power cut); a live process's temporaries stay. Returns how many it removed.
 int remove_stale_temporaries(const std::filesystem::path& dir);
