@@ -1,8 +1,9 @@
 # Shared by the reliability tests (sourced): check_files DIR succeeds when every file in DIR is
 # complete: HDF5 opens (and has its version attribute), VTK XML ends with </VTKFile>, every
-# .pvd entry names a file that exists, text ends with a newline, no temporary is left.
+# .pvd entry names a file that exists, text ends with a newline, no temporary is left (with a
+# second argument "allow-tmp": temporaries are allowed, as right after a kill -9).
 check_files() {
-  /usr/bin/python3 - "$1" <<'PY'
+  /usr/bin/python3 - "$1" "${2:-}" <<'PY'
 import glob, os, re, sys
 import h5py
 bad = []
@@ -11,7 +12,8 @@ for f in sorted(glob.glob(os.path.join(sys.argv[1], "*"))):
     if os.path.isdir(f):
         continue
     if ".tmp-" in name:
-        bad.append(f"{name}: temporary left behind")
+        if sys.argv[2] != "allow-tmp":
+            bad.append(f"{name}: temporary left behind")
     elif name.endswith(".h5"):
         try:
             with h5py.File(f, "r") as h:

@@ -52,7 +52,7 @@ for seed in 1 2 3 4; do
   sleep "$delay"
   kill -9 $pid 2>/dev/null
   wait $pid 2>/dev/null
-  check_files "$d" || fail "seed $seed: files after kill -9 at ${delay} s"
+  check_files "$d" allow-tmp || fail "seed $seed: files after kill -9 at ${delay} s"
   # the killed process's temporaries (if it died inside a write) are removed on resume
   if [[ -f $d/checkpoint.h5 ]]; then
     "$fs" --resume "$d/checkpoint.h5" > "$d.resume.log" 2>&1 || { fail "seed $seed: resume exit $?"; continue; }
