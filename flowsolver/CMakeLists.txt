@@ -4,6 +4,7 @@ add_library(flowsolver_lib
   surface_query_cgal.cpp
   seeding.cpp
   sph_solver.cpp
+  viscous_bound.cpp
   cells.cpp
   cell_monitor.cpp
   scene.cpp

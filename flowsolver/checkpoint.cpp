@@ -19,8 +19,9 @@ using namespace units;
 namespace {
 
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
-// 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest
-constexpr std::int64_t kCheckpointVersion = 3;
+// 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest;
+// 4: series/viscous_bound
+constexpr std::int64_t kCheckpointVersion = 4;
 
 template <class T>
 std::vector<std::int64_t> to_i64(const std::vector<T>& v) {

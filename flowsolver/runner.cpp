@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -122,6 +123,14 @@ void Runner::sample() {
   series_.flow_rate_mean.push_back(flow_rate_mean() * ms);
   series_.max_density_error.push_back(st.max_density_error);
   series_.max_speed.push_back(st.max_speed);
+  series_.viscous_bound.push_back(solver_->viscous_bound());
+  if (series_.viscous_bound.back() < solver_->params().visc && !viscous_warned_) {
+    viscous_warned_ = true;
+    std::fprintf(stdout,
+                 "warning: sph.viscous_number %.4g is above the Gershgorin bound %.4g of the state at t = %.5f ms: "
+                 "the viscous step is not guaranteed stable (README, Time step)\n",
+                 solver_->params().visc, series_.viscous_bound.back(), solver_->time / ms);
+  }
   if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms);
   const double si = scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
                                                                 : 0.1 * scene_.cfg.real("run.output_interval") * ms;
@@ -301,6 +310,11 @@ RunStatus Runner::run() {
     std::fprintf(stdout, "cells: leading cell %s\n", monitor_->outcome(finished_).c_str());
   }
   if (status != RunStatus::unstable) write_checkpoint(ckpath);
+  if (!series_.viscous_bound.empty())
+    std::fprintf(stdout, "viscous step: sph.viscous_number %.4g, Gershgorin bound %.4g (lowest of %zu samples)\n",
+                 solver_->params().visc,
+                 *std::min_element(series_.viscous_bound.begin(), series_.viscous_bound.end()),
+                 series_.viscous_bound.size());
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux

@@ -15,6 +15,7 @@ namespace rbc::flow {
 struct Series {  // one row per sample
   std::vector<double> time, dt, kinetic_energy, flow_rate_section, flow_rate_mean, max_density_error, max_speed;
   std::vector<double> step;
+  std::vector<double> viscous_bound;  // SphSolver::viscous_bound() of the sampled state
   // The one list of columns (name, data, units): output file, checkpoint and resume use it.
   template <class F>
   void for_each_column(F&& f) {
@@ -26,6 +27,7 @@ struct Series {  // one row per sample
     f("flow_rate_mean", flow_rate_mean, "um^3/ms");
     f("max_density_error", max_density_error, "1");
     f("max_speed", max_speed, "m/s");
+    f("viscous_bound", viscous_bound, "1");
   }
 };
 
@@ -74,6 +76,7 @@ class Runner {
   std::vector<vtk::PvdEntry> pvd_;
   std::unique_ptr<CellMonitor> monitor_;  // when the scene has cells
   bool finished_ = false;                 // the run loop has ended (for the cells' outcome)
+  bool viscous_warned_ = false;           // the viscous number was found above the bound once
   long output_index_ = 0;
   double last_output_ = -1, next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   std::string dir_, message_;

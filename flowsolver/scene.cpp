@@ -63,7 +63,10 @@ const config::Schema& schema() {
            "The earlier rule, kept for comparison: density diffusion between every pair of fluid particles, "
            "across membranes too (cells then lose volume; README, Cells).", {}, {}});
     real("sph.cfl", 0.25, "", "dt <= cfl h / (c + v_max).");
-    real("sph.viscous_number", 0.125, "", "dt <= viscous_number h^2 / nu_max.");
+    real("sph.viscous_number", 0.17, "",
+         "dt <= viscous_number h^2 / nu_max. 0.17 is below the Gershgorin bound of the discrete viscous operator "
+         "(0.1766 on a cubic lattice, 0.177 in the S2 and S1 runs; each run records it in flow.h5 and warns if "
+         "the number is above it); Morris's 0.125 is the earlier default (README, Time step).");
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
     s.add({"sph.precision", Type::string, std::string("mixed"), "",

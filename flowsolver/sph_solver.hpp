@@ -32,7 +32,7 @@ struct SphParams {
   double delta = 0.1;    // density diffusion coefficient (0: none); acts only within one material of one cell
   bool diffusion_across = false;  // the earlier rule, for comparison: diffusion between every pair of fluid particles
   double cfl = 0.25;     // dt <= cfl h / (c + v_max)
-  double visc = 0.125;   // dt <= visc h^2 / nu_max
+  double visc = 0.17;    // dt <= visc h^2 / nu_max (README, Time step; viscous_bound())
   double force = 0.25;   // dt <= force sqrt(h / a_max)
   double skin = 0.15;    // neighbour-list skin as a fraction of h
   // Contact force between a membrane node and every non-wall particle that is not a node of
@@ -167,6 +167,11 @@ class SphSolver {
     double diffusion_across = 0;  // density diffusion with particles of other groups (0 by the rule above)
   };
   std::vector<VolumeRates> cell_volume_rates(size_t ncells) const;
+
+  // The largest viscous number (dt = visc h^2 / nu_max) for which the explicit viscous step is
+  // stable on the current particles by a Gershgorin bound of the discrete viscous operator
+  // (viscous_bound.cpp): a sufficient condition, computed over the neighbour lists in double.
+  double viscous_bound() const;
 
  private:
 

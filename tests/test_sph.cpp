@@ -347,3 +347,121 @@ TEST_P(Precision, DiffusionWithinGroupsAndMembraneContact) {
   EXPECT_GT(rscale, 0.0);
   for (int ax = 0; ax < 3; ++ax) EXPECT_NEAR(P[ax], 0.0, (GetParam() ? 1e-4 : 1e-10) * scale * p.size());
 }
+
+// Issue #12: the viscous time step. On a periodic cubic lattice of one fluid the Gershgorin
+// bound of SphSolver::viscous_bound is 1 / (2 h^2 dp^3 sum_j |W'(r_j)| / r_j) (lattice sum over
+// the offsets inside the support); the operator's true limit is set by its largest Fourier
+// eigenvalue, lambda(k) = 2 nu dp^3 sum_j |W'(r_j)| / r_j (1 - cos k . r_j), dt lambda <= 2.
+// Both are computed here independently of the solver, and the solver is run with random
+// velocities of tiny amplitude (a linear problem: the lattice does not move) at viscous numbers
+// below and above the true limit: the kinetic energy decays below it and grows above it.
+namespace {
+
+struct LatticeFigures {
+  double gershgorin = 0, limit = 0;
+};
+
+LatticeFigures lattice_figures(double dp, double h) {
+  const Kernel kern(KernelType::wendland_c2, h);
+  std::vector<std::array<double, 4>> offs;  // x, y, z, |W'| / r
+  double sum = 0;
+  for (int i = -5; i <= 5; ++i)
+    for (int j = -5; j <= 5; ++j)
+      for (int k = -5; k <= 5; ++k) {
+        const double r = dp * std::sqrt(double(i * i + j * j + k * k));
+        if (r == 0 || r >= 2 * h) continue;
+        const double f = std::abs(kern.grad_factor(r));
+        offs.push_back({i * dp, j * dp, k * dp, f});
+        sum += f;
+      }
+  LatticeFigures out;
+  out.gershgorin = 1.0 / (2.0 * h * h * dp * dp * dp * sum);
+  double lam = 0;  // lambda / (2 nu dp^3), largest over a grid of wave vectors
+  const int nk = 24;
+  for (int a = 0; a <= nk; ++a)
+    for (int b = 0; b <= nk; ++b)
+      for (int c = 0; c <= nk; ++c) {
+        const double kx = std::numbers::pi / dp * a / nk, ky = std::numbers::pi / dp * b / nk,
+                     kz = std::numbers::pi / dp * c / nk;
+        double l = 0;
+        for (const auto& o : offs) l += o[3] * (1.0 - std::cos(kx * o[0] + ky * o[1] + kz * o[2]));
+        lam = std::max(lam, l);
+      }
+  out.limit = 1.0 / (h * h * dp * dp * dp * lam);  // dt = visc h^2 / nu with 2 nu dp^3 lam dt = 2
+  return out;
+}
+
+struct Lattice {
+  ParticleSet p;
+  Box box;
+};
+
+Lattice lattice_with_noise(double dp, int n, double amplitude) {
+  Lattice L;
+  std::mt19937 gen(3);
+  std::normal_distribution<double> nd(0, amplitude);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        L.p.add((i + 0.5) * dp, (j + 0.5) * dp, (k + 0.5) * dp, Species::plasma, 1.025 * dp * dp * dp, 1.025);
+        L.p.vx.back() = nd(gen);
+        L.p.vy.back() = nd(gen);
+        L.p.vz.back() = nd(gen);
+      }
+  // no mean flow (the one mode that neither decays nor grows)
+  double mx = 0, my = 0, mz = 0;
+  for (size_t i = 0; i < L.p.size(); ++i) mx += L.p.vx[i], my += L.p.vy[i], mz += L.p.vz[i];
+  for (size_t i = 0; i < L.p.size(); ++i) {
+    L.p.vx[i] -= mx / L.p.size();
+    L.p.vy[i] -= my / L.p.size();
+    L.p.vz[i] -= mz / L.p.size();
+  }
+  L.box.lo = {0, 0, 0};
+  L.box.hi = {n * dp, n * dp, n * dp};
+  L.box.periodic = {true, true, true};
+  return L;
+}
+
+double kinetic(const ParticleSet& p) {
+  double e = 0;
+  for (size_t i = 0; i < p.size(); ++i) e += p.m[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+  return 0.5 * e;
+}
+
+}  // namespace
+
+TEST(ViscousStep, GershgorinBoundOnALattice) {
+  const double dp = 0.5, h = 1.3 * dp;
+  const auto ref = lattice_figures(dp, h);
+  std::printf("cubic lattice, h = 1.3 dp, Wendland C2: Gershgorin bound %.4f, true limit %.4f (Morris 0.125)\n",
+              ref.gershgorin, ref.limit);
+  auto L = lattice_with_noise(dp, 10, 0.0);
+  flow::SphSolver s(L.p, L.box, params(dp, 0.0, 0.5));
+  s.initialize(false);
+  EXPECT_NEAR(s.viscous_bound(), ref.gershgorin, 1e-9 * ref.gershgorin);
+  EXPECT_GT(ref.gershgorin, 0.125);
+  EXPECT_GT(ref.limit, ref.gershgorin);
+}
+
+TEST(ViscousStep, StableBelowTheLimitUnstableAbove) {
+  const double dp = 0.5, h = 1.3 * dp;
+  const auto ref = lattice_figures(dp, h);
+  // ratio of the kinetic energy after 150 steps to the initial one at viscous number visc
+  const auto growth = [&](double visc) {
+    auto L = lattice_with_noise(dp, 10, 1e-6);
+    auto prm = params(dp, 0.0, 0.05);  // the sound's step (cfl h / c = 3.25 us) far longer
+    prm.visc = visc;
+    flow::SphSolver s(L.p, L.box, prm);
+    s.initialize(false);
+    const double e0 = kinetic(L.p);
+    for (int n = 0; n < 150; ++n) s.step();
+    EXPECT_NEAR(s.next_dt(), visc * h * h / (1.0 / 1.025), 1e-12) << "the viscous limit sets the step";
+    return kinetic(L.p) / e0;
+  };
+  const double g_bound = growth(ref.gershgorin), g_below = growth(0.95 * ref.limit), g_above = growth(1.05 * ref.limit);
+  std::printf("kinetic energy after 150 steps / initial: %.3e at the Gershgorin bound %.4f, %.3e at 0.95 x the "
+              "limit, %.3e at 1.05 x the limit\n", g_bound, ref.gershgorin, g_below, g_above);
+  EXPECT_LT(g_bound, 1e-3);
+  EXPECT_LT(g_below, 1.0);
+  EXPECT_GT(g_above, 1e3);
+}
