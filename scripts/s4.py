@@ -57,7 +57,7 @@ def read_rest(study, f):
     rest = {"state": runs.state(d)}
     if rest["state"] != "finished":
         return rest
-    _, cells = runs.cells(d, WHO, COLUMNS)
+    rest["version"], cells = runs.cells(d, WHO, COLUMNS)
     n = len(cells)
     mean = lambda key, k: sum(s[key][k] for s in cells.values()) / n
     rest.update(DI0=mean("DI", 0), DI1=mean("DI", -1), Eb0=mean("Eb_over_Kb_um", 0), Eb1=mean("Eb_over_Kb_um", -1),
@@ -97,13 +97,14 @@ def main(argv=None):
         row += [r["state"]] + ([r["DI0"], r["DI1"], r["Eb0"], r["Eb1"]] if "DI0" in r else [""] * 4)
         summary.append(row)
 
-    versions = sorted({c["version"] for c in ran if c["version"]})
+    versions = sorted({c["version"] for c in ran if c["version"]} | {r["version"] for r in rests if r.get("version")})
+    window = (f"'common' over t <= T_c = {t_c:.4f} ms (the shortest run), so that factors are compared at the same times"
+              if ran else "no flow run has samples yet")
     title = f"S4 bending stiffness{' (' + a.preset + ' preset)' if a.preset else ''}"
     lines = [f"# {title}", "",
              f"Five RBCs, d_c = 5.2 um, 500 Pa; every cell from the default rest shape with K_B times the factor. "
              f"Each run until the 1st RBC's centre is {a.past:g} um past the narrowest point or the time cap. "
-             f"Largest energies are per RBC, averaged over the RBCs; 'common' over t <= T_c = {t_c:.4f} ms (the "
-             f"shortest run), so that factors are compared at the same times. Made by {', '.join(versions) or '?'}"
+             f"Largest energies are per RBC, averaged over the RBCs; {window}. Made by {', '.join(versions) or '?'}"
              + (" (MIXED VERSIONS)" if len(versions) > 1 else "") + ".", "",
              "| K_B factor | run | t end (ms) | wall (s) | mean max E_total, t <= T_c (J) | mean max E_b/K_b, t <= T_c (um) "
              "| mean max E_total, run (J) | mean max E_b/K_b, run (um) |", "|---|---|---|---|---|---|---|---|"]
