@@ -15,6 +15,18 @@ import h5py
 import numpy as np
 
 
+def coverage(x, tri):
+    """(edge lengths, per triangle the distance of its farthest point from its three nodes)."""
+    p0, p1, p2 = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    a, b, c = (np.linalg.norm(p1 - p2, axis=1), np.linalg.norm(p2 - p0, axis=1), np.linalg.norm(p0 - p1, axis=1))
+    area = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1)
+    if np.any(area <= 0):
+        raise ValueError("degenerate triangles")
+    acute = (a * a + b * b > c * c) & (b * b + c * c > a * a) & (c * c + a * a > b * b)
+    far = np.where(acute, a * b * c / (4 * area), np.maximum(np.maximum(a, b), c) / 2)
+    return np.concatenate([a, b, c]), far
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -36,14 +48,10 @@ def main():
         sys.exit(f"contact_coverage: {path}: /mesh/positions must be N x 3 and /mesh/triangles M x 3")
     if tri.min() < 0 or tri.max() >= len(x):
         sys.exit(f"contact_coverage: {path}: a triangle refers to a node that does not exist")
-    p0, p1, p2 = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
-    a, b, c = (np.linalg.norm(p1 - p2, axis=1), np.linalg.norm(p2 - p0, axis=1), np.linalg.norm(p0 - p1, axis=1))
-    area = 0.5 * np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1)
-    if np.any(area <= 0):
-        sys.exit(f"contact_coverage: {path}: degenerate triangles")
-    acute = (a * a + b * b > c * c) & (b * b + c * c > a * a) & (c * c + a * a > b * b)
-    far = np.where(acute, a * b * c / (4 * area), np.maximum(np.maximum(a, b), c) / 2)
-    edges = np.concatenate([a, b, c])
+    try:
+        edges, far = coverage(x, tri)
+    except ValueError as e:
+        sys.exit(f"contact_coverage: {path}: {e}")
     print(f"{path}: {len(x)} nodes, {len(tri)} triangles; edges {edges.min():.3f} / {edges.mean():.3f} / "
           f"{edges.max():.3f} um (min / mean / max)")
     print(f"farthest point of a triangle from its nodes: mean {far.mean():.3f} um ({far.mean() / dp:.2f} dp), "

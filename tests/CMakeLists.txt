@@ -86,3 +86,5 @@ add_test(NAME s4_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/p
 set_tests_properties(s4_analysis PROPERTIES LABELS unit)
 add_test(NAME s3_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s3.py)
 set_tests_properties(s3_analysis PROPERTIES LABELS unit)
+add_test(NAME contact_coverage COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_contact_coverage.py)
+set_tests_properties(contact_coverage PROPERTIES LABELS unit)
