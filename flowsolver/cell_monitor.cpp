@@ -283,7 +283,12 @@ std::string CellMonitor::outcome(bool finished) const {
   const auto& lead = tracks_.front();
   if (lead.t_outlet >= 0) return "passed";
   if (lead.t_blocked >= 0) return "blocked";
-  return finished ? "not passed by T_max" : "running";
+  if (!finished) return "running";
+  // the run ended with the cell neither out nor blocked: by a stop rule short of the outlet,
+  // in a channel that has no outlet, or at the end time
+  if (scene_.channel) return "in the shear channel (no outlet)";
+  if (stop() && scene_.cfg.string("run.stop_when") == "first_cell_at_narrowest") return "past the narrowest point";
+  return "not passed by T_max";
 }
 
 void CellMonitor::write_tables(const std::string& dir, bool finished) const {

@@ -84,8 +84,9 @@ class CellMonitor {
   bool stop() const;
   // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.
   double time_to_stop() const;
-  // The leading cell's outcome so far: passed, blocked, or running (at the end of a run:
-  // "not passed by T_max").
+  // The leading cell's outcome so far: passed, blocked, or running; at the end of a run that
+  // ended otherwise: "past the narrowest point" (run.stop_when = first_cell_at_narrowest met),
+  // "in the shear channel (no outlet)", or "not passed by T_max" (the end time came first).
   std::string outcome(bool finished) const;
   // cells.csv, cell_events.csv and cells.h5 (every sample so far, the events, the outcome).
   void write_tables(const std::string& dir, bool finished) const;
