@@ -5,6 +5,9 @@
 // particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
 // particles reported separately and not counted), wall seconds per simulated microsecond, the
 // share of time in the membrane forces, the coupled / plasma-only ratio, and peak memory.
+// Then the coupled case at the previous default viscous number 0.125 against the current one
+// (issue #12), interleaved (A, B, A, B, A, B; one run each), with their time steps, the medians
+// and the ratio of wall seconds per simulated microsecond.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -34,7 +37,7 @@ std::string make_membrane(int nodes, const fs::path& dir) {
 
 struct Result {
   size_t moving = 0, wall = 0;
-  double rate = 0, s_per_us = 0, membrane_share = 0;
+  double rate = 0, s_per_us = 0, membrane_share = 0, dt = 0;
 };
 
 double median(std::vector<double> v) {
@@ -42,10 +45,10 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-Result measure(const config::Config& cfg, int threads, int steps) {
+Result measure(const config::Config& cfg, int threads, int steps, int reps = 3) {
   std::vector<double> rates, spu, share;
   Result out;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < reps; ++rep) {
     std::ostringstream log;
     flow::Runner r(cfg, log);
     omp_set_num_threads(threads);  // gmsh resets it during the set-up
@@ -69,6 +72,7 @@ Result measure(const config::Config& cfg, int threads, int steps) {
     rates.push_back(out.moving * double(steps) / w / 1e6);
     spu.push_back(w / (s.time - sim0));
     share.push_back(t_mem / w);
+    out.dt = s.next_dt();
   }
   out.rate = median(rates);
   out.s_per_us = median(spu);
@@ -114,6 +118,27 @@ int main(int argc, char** argv) {
   std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,
               100 * c.membrane_share);
   std::printf("coupled / plasma-only particle-steps per second (%d threads): %.3f\n", threads, c.rate / ref.rate);
+  {
+    // the viscous number: the previous default (Morris's 0.125) against the current one
+    auto old_over = coupled_over;
+    old_over.push_back("sph.viscous_number=0.125");
+    const auto old_cfg = config::Config::load(flow::schema(), "", old_over);
+    const double visc = coupled.real("sph.viscous_number");
+    std::vector<double> a, b;
+    double dt_a = 0, dt_b = 0;
+    for (int rep = 0; rep < 3; ++rep) {
+      const Result ra = measure(old_cfg, threads, steps, 1), rb = measure(coupled, threads, steps, 1);
+      a.push_back(ra.s_per_us);
+      b.push_back(rb.s_per_us);
+      dt_a = ra.dt;
+      dt_b = rb.dt;
+      std::printf("coupled, viscous number 0.125 / %.3g, pair %d: %.3f / %.3f s per simulated us\n", visc, rep + 1,
+                  ra.s_per_us, rb.s_per_us);
+    }
+    std::printf("coupled, viscous number 0.125: dt %.4e us, %.3f s per simulated us (median); %.3g: dt %.4e us, %.3f "
+                "s per simulated us; ratio (current / previous) %.3f\n",
+                dt_a, median(a), visc, dt_b, median(b), median(b) / median(a));
+  }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak memory (max RSS): %.1f MiB\n", ru.ru_maxrss / 1024.0);
