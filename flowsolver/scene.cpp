@@ -65,7 +65,7 @@ const config::Schema& schema() {
     real("sph.cfl", 0.25, "", "dt <= cfl h / (c + v_max).");
     real("sph.viscous_number", 0.17, "",
          "dt <= viscous_number h^2 / nu_max. 0.17 is below the Gershgorin bound of the discrete viscous operator "
-         "(0.1766 on a cubic lattice, 0.177 in the S2 and S1 runs; each run records it in flow.h5 and warns if "
+         "(0.1766 on a cubic lattice, 0.177-0.182 in the S2 and S1 quick runs; each run records it in flow.h5 and warns if "
          "the number is above it); Morris's 0.125 is the earlier default (README, Time step).");
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
