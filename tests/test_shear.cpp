@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "rbc/membrane_file.hpp"
@@ -45,6 +47,23 @@ TEST(ShearChannel, ShearStressSetsPlateSpeedAndStrainSetsEndTime) {
                                                       {"cells.layout=none", "channel.shear_stress=0"}),
                                  false, p, log),
                config::ConfigError);
+}
+
+// A shear channel has no outlet: a run that ends (here after a few steps) reports the cell as
+// in the channel, not as "not passed by T_max" (the capillary's outcome), in cell_events.csv too.
+TEST(ShearChannel, OutcomeSaysTheChannelHasNoOutlet) {
+  std::ostringstream log;
+  const std::string dir = tmpdir("outcome");
+  const auto cfg = config::Config::load(flow::schema(), kQuickScene,
+                                        {"cells.membrane_file=" + membrane_file(), "run.output_dir=" + dir,
+                                         "run.max_steps=5", "run.vtk=false"});
+  flow::Runner r(cfg, log);
+  ASSERT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  EXPECT_EQ(r.monitor()->outcome(false), "running");
+  EXPECT_EQ(r.monitor()->outcome(true), "in the shear channel (no outlet)");
+  std::ifstream events(fs::path(dir) / "cell_events.csv");
+  const std::string text((std::istreambuf_iterator<char>(events)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("leading cell: in the shear channel (no outlet)"), std::string::npos) << text;
 }
 
 // SCENARIOS.md S1 at the quick preset: after the same strain (shear rate x time = 3), the cell
