@@ -658,6 +658,13 @@ std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) 
   return out;
 }
 
+double SphSolver::nu_max() const {
+  double nu = 0;
+  for (int k = 0; k < sph::kNumSpecies; ++k)
+    if (present_[k]) nu = std::max(nu, prm_.species[k].mu / prm_.species[k].rho0);
+  return nu;
+}
+
 double SphSolver::choose_dt() {
   const size_t n = p_.size();
   double v2 = 0, a2 = 0, derr = 0;
@@ -674,11 +681,8 @@ double SphSolver::choose_dt() {
     derr = std::max(derr, std::abs(p_.rho[i] / rho0 - 1.0));
   }
   stats_ = {std::sqrt(v2), std::sqrt(a2), derr, finite};
-  double nu_max = 0;
-  for (int k = 0; k < sph::kNumSpecies; ++k)
-    if (present_[k]) nu_max = std::max(nu_max, prm_.species[k].mu / prm_.species[k].rho0);
   double dt = prm_.cfl * prm_.h / (prm_.c + stats_.max_speed);
-  dt = std::min(dt, prm_.visc * prm_.h * prm_.h / nu_max);
+  dt = std::min(dt, prm_.visc * prm_.h * prm_.h / nu_max());
   if (stats_.max_accel > 0) dt = std::min(dt, prm_.force * std::sqrt(prm_.h / stats_.max_accel));
   return dt;
 }

@@ -149,6 +149,7 @@ class SphSolver {
     else return acc_;
   }
   double choose_dt();
+  double nu_max() const;  // the largest kinematic viscosity of the species present (the viscous limit's)
   double contact_k() const;  // the contact acceleration per unit partner mass at r = 0
 
  public:

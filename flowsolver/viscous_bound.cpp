@@ -58,11 +58,9 @@ double SphSolver::viscous_bound() const {
     for (const auto& G : part) g += G[i];
     g_max = std::max(g_max, g);
   }
-  double nu_max = 0;
-  for (int k = 0; k < sph::kNumSpecies; ++k)
-    if (present_[k]) nu_max = std::max(nu_max, prm_.species[k].mu / prm_.species[k].rho0);
-  if (g_max == 0 || nu_max == 0) return std::numeric_limits<double>::infinity();
-  return 2.0 * nu_max / (prm_.h * prm_.h * g_max);
+  const double nu = nu_max();  // the one the step's viscous limit uses
+  if (g_max == 0 || nu == 0) return std::numeric_limits<double>::infinity();
+  return 2.0 * nu / (prm_.h * prm_.h * g_max);
 }
 
 }  // namespace rbc::flow

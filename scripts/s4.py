@@ -20,7 +20,6 @@ import argparse
 import csv
 import math
 import os
-import sys
 
 import runs
 
