@@ -4,7 +4,7 @@
 // each for a fixed number of steps, the median of 3 runs. Prints particle counts,
 // particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
 // particles reported separately and not counted), wall seconds per simulated microsecond, the
-// share of time in the membrane forces, the coupled / plasma-only ratio, and peak memory.
+// share of time in the membrane forces and the surface contact, the coupled / plasma-only ratio, and peak memory.
 // Then the coupled case at the previous default viscous number 0.125 against the current one
 // (issue #12), interleaved (A, B, A, B, A, B; one run each), with their time steps, the medians
 // and the ratio of wall seconds per simulated microsecond.
@@ -55,11 +55,10 @@ Result measure(const config::Config& cfg, int threads, int steps, int reps = 3) 
     auto& s = r.solver();
     double t_mem = 0;
     if (r.scene().cells) {
-      auto* cells = r.scene().cells.get();
-      const auto box = r.scene().box;
-      s.external_forces = [&t_mem, cells, box](sph::ParticleSet& p) {
+      // the membrane forces and the surface contact, timed
+      s.external_forces = [&t_mem, forces = s.external_forces](sph::ParticleSet& p) {
         const auto t0 = std::chrono::steady_clock::now();
-        cells->apply_forces(p, box);
+        forces(p);
         t_mem += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       };
     }

@@ -6,6 +6,7 @@ add_library(flowsolver_lib
   sph_solver.cpp
   viscous_bound.cpp
   cells.cpp
+  membrane_contact.cpp
   cell_monitor.cpp
   scene.cpp
   runner.cpp

@@ -73,6 +73,10 @@ class Cells {
   void set_node_ids(std::vector<std::vector<std::int64_t>> ids) { nodes_ = std::move(ids); }
   // Must be called after particles were re-ordered (rebuilds the id -> index map).
   void reindex(const sph::ParticleSet& p);
+  // The particle index of node n of cell c (current after reindex).
+  size_t index_of(size_t c, int n) const {
+    return static_cast<size_t>(index_of_id_[static_cast<size_t>(nodes_[c][static_cast<size_t>(n)])]);
+  }
 
  private:
   MembraneFileData file_;

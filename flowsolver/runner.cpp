@@ -70,8 +70,18 @@ void Runner::setup_solver(bool resume) {
   solver_ = std::make_unique<SphSolver>(particles_, scene_.box, scene_.sph);
   if (scene_.cells) {
     scene_.cells->reindex(particles_);
-    solver_->external_forces = [this](sph::ParticleSet& p) { scene_.cells->apply_forces(p, scene_.box); };
     solver_->on_reorder = [this](const std::vector<std::uint32_t>&) { scene_.cells->reindex(particles_); };
+    const auto& prm = solver_->params();
+    if (prm.contact > 0 && prm.contact_surface) {
+      contact_ = std::make_unique<MembraneContact>(*scene_.cells, scene_.box, solver_->contact_k(),
+                                                   prm.contact_range * prm.dp, solver_->lists().radius() + solver_->lists().skin(),
+                                                   solver_->lists().skin());
+      solver_->on_lists = [this] { contact_->rebuild(particles_, solver_->lists()); };
+    }
+    solver_->external_forces = [this](sph::ParticleSet& p) {
+      scene_.cells->apply_forces(p, scene_.box);  // sets the nodes' forces
+      if (contact_) contact_->add_forces(p);
+    };
   }
   solver_->initialize(resume);
 }
@@ -315,6 +325,14 @@ RunStatus Runner::run() {
                  solver_->params().visc,
                  *std::min_element(series_.viscous_bound.begin(), series_.viscous_bound.end()),
                  series_.viscous_bound.size());
+  if (contact_) {
+    const auto& cs = contact_->stats();
+    std::fprintf(stdout,
+                 "membrane contact (surface, r_c %.3g um): %zu candidate pairs, %zu in range at the last step, at most %zu; "
+                 "longest edge %.3f um%s\n",
+                 solver_->params().contact_range * solver_->params().dp, cs.candidates, cs.active, cs.max_active,
+                 cs.max_edge, cs.long_edges ? " (longer than the lists cover at some builds: contacts may be missed)" : "");
+  }
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux

@@ -8,6 +8,7 @@
 
 #include "rbc/vtk_writer.hpp"
 #include "cell_monitor.hpp"
+#include "membrane_contact.hpp"
 #include "scene.hpp"
 
 namespace rbc::flow {
@@ -53,6 +54,7 @@ class Runner {
   const std::vector<CellRow>& cell_rows() const { return monitor_->rows(); }
   const std::vector<CellTrack>& cell_tracks() const { return monitor_->tracks(); }
   const CellMonitor* monitor() const { return monitor_.get(); }
+  const MembraneContact* contact() const { return contact_.get(); }
   void write_checkpoint(const std::string& path);
 
   // Diagnostics of the current state.
@@ -75,6 +77,7 @@ class Runner {
   Series series_;
   std::vector<vtk::PvdEntry> pvd_;
   std::unique_ptr<CellMonitor> monitor_;  // when the scene has cells
+  std::unique_ptr<MembraneContact> contact_;  // cells with cells.contact_model = surface
   bool finished_ = false;                 // the run loop has ended (for the cells' outcome)
   bool viscous_warned_ = false;           // the viscous number was found above the bound once
   long output_index_ = 0;

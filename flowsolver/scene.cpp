@@ -99,13 +99,21 @@ const config::Schema& schema() {
          "Plasma and cytoplasm are kept this many dp away from a membrane (0: chosen per cell so that its "
          "cytoplasm count x dp^3 equals V_rest minus the membrane's inner half-shell).", non_negative());
     real("cells.contact_strength", 0.2, "",
-         "Contact force between a membrane node and any particle of another material or cell, and the wall: "
-         "a = strength c^2 / dp (m_j / (rho_plasma dp^3)) (1 - r / r_c)^2 along r_ij (0: off).", non_negative());
+         "Contact force between a membrane and any particle of another material or cell, and between membrane nodes "
+         "and the wall: a = strength c^2 / dp (m_j / (rho_plasma dp^3)) (1 - r / r_c)^2, r the distance to the "
+         "membrane's surface (cells.contact_model) or to the node (0: off).", non_negative());
+    s.add({"cells.contact_model", Type::string, std::string("surface"), "",
+           "What a fluid particle is repelled from: surface (the nearest point of the membrane's triangles, "
+           "MembraneContact) or nodes (the membrane nodes only, the earlier rule: at r_c 0.5 dp it leaves a patch of "
+           "every triangle uncovered; README, Cells). The wall contact is node-based in both.", {},
+           {"surface", "nodes"}});
     real("cells.volume_coupling", 1.0, "",
          "Stiffness K of the coupling of each membrane's enclosed volume V to the SPH volume V_c of its contents "
          "(cytoplasm + half the membrane particles), E = K/2 ((V - V_c)/V_c)^2 V_c, in units of the cytoplasm's "
          "bulk modulus rho c^2 (0: off).", non_negative());
-    real("cells.contact_range", 0.5, "", "r_c of the contact force with fluid particles and other membranes, in dp.");
+    real("cells.contact_range", 0.5, "",
+         "r_c of the contact force with fluid particles and other membranes, in dp (from the membrane surface, or "
+         "from its nodes with cells.contact_model = nodes).");
     real("cells.contact_range_wall", 1.0, "", "r_c of the contact force with wall particles, in dp.");
     real("cells.reference_start", 0.03, "ms",
          "Blocked test: the leading cell's unobstructed speed and the flow rate are averaged from this time (after "
@@ -293,6 +301,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     p.contact = cfg.real("cells.contact_strength");
     p.contact_range = cfg.real("cells.contact_range");
     p.contact_range_wall = cfg.real("cells.contact_range_wall");
+    p.contact_surface = cfg.string("cells.contact_model") == "surface";
   }
   auto& S = p.species;
   using sph::Species;

@@ -28,6 +28,7 @@ void SphSolver::initialize(bool from_reference) {
     list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
     list_.partition(p_.species_is_wall());
     pad_lists();
+    if (on_lists) on_lists();
   } else {
     rebuild(true);
     compute_forces();
@@ -53,6 +54,7 @@ void SphSolver::rebuild(bool sort) {
   list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
   list_.partition(p_.species_is_wall());
   pad_lists();
+  if (on_lists) on_lists();
   ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
 }
 
@@ -418,6 +420,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
   const size_t n = p_.size();
   const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
   const bool diff_all = prm_.diffusion_across;
+  const bool node_contact = prm_.contact > 0 && !prm_.contact_surface;  // else MembraneContact's
   // contact force: acceleration per unit partner mass at r = 0, and 1 / range (fluid, walls)
   const T kc = static_cast<T>(contact_k());
   const T inv_rc = static_cast<T>(1.0 / (prm_.contact_range * prm_.dp));
@@ -518,7 +521,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         Rk[4 * k + 3] = -Vi * (b.rho[k] * cont + ddev);
       }
       };
-      if (kCells && near_membrane_[i]) fluid_loop(std::true_type{});
+      if (kCells && node_contact && near_membrane_[i]) fluid_loop(std::true_type{});
       else fluid_loop(std::false_type{});
       for (int k = 0; k < nf; ++k) sub4(A + 4 * static_cast<size_t>(J[k]), Rk + 4 * k);
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for

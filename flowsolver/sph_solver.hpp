@@ -43,6 +43,10 @@ struct SphParams {
   double contact = 0.0;
   double contact_range = 0.5;
   double contact_range_wall = 1.0;
+  // true: the contact with fluid partners is the membrane surface's (MembraneContact, outside
+  // the pair loop); the pair loop keeps only the node-wall contact. false: node-based (the
+  // earlier rule: it leaves a patch of each triangle uncovered at r_c 0.5 dp).
+  bool contact_surface = false;
   bool mixed_precision = true;  // pair loop in float (positions relative to the box), totals and state in double
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
@@ -68,6 +72,10 @@ class SphSolver {
   std::function<void(sph::ParticleSet&)> external_forces;
   // Called after every re-sort with the permutation applied (new[k] = old[order[k]]).
   std::function<void(const std::vector<std::uint32_t>&)> on_reorder;
+  // Called after every neighbour-list build (after on_reorder), with lists() and the reference
+  // positions x0 of that build in place.
+  std::function<void()> on_lists;
+  const sph::VerletList& lists() const { return list_; }
 
   double time = 0;
   long steps = 0;
@@ -150,6 +158,8 @@ class SphSolver {
   }
   double choose_dt();
   double nu_max() const;  // the largest kinematic viscosity of the species present (the viscous limit's)
+
+ public:
   double contact_k() const;  // the contact acceleration per unit partner mass at r = 0
 
  public:

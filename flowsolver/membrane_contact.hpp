@@ -1,0 +1,86 @@
+#pragma once
+// Contact between membrane surfaces and particles (README, Cells, contact; issue #9): every
+// fluid particle that is not a node of membrane c (plasma, the cytoplasm of any cell, the
+// nodes of other membranes) is repelled from the *surface* of membrane c, i.e. from the
+// nearest point of its triangles, not only from its nodes (a node-based contact of range
+// 0.5 dp leaves a patch of every triangle uncovered: scripts/contact_coverage.py). With d the
+// distance from particle i to the nearest point q of the surface,
+//   F_i = m_i m_node k (1 - d / r_c)^2 (x_i - q) / d   for d < r_c, 0 beyond,
+// k = contact c^2 / (dp rho_plasma dp^3) (SphSolver::contact_k, the node contact's constant),
+// and the reaction -F_i goes to the nearest triangle's three nodes with the barycentric
+// weights of q. F_i is minus the gradient of the potential phi(d(x_i)) (the distance to a
+// closed triangulated surface is continuous, its gradient the unit vector from q) and the
+// nodal reactions are that potential's gradient with respect to the node positions, so the
+// term conserves momentum and angular momentum (F is along x_i - q) and energy.
+//
+// Candidates (particle, cell, triangle) are gathered at every neighbour-list build from the
+// lists and the reference positions: a triangle within r_c + skin of the particle (each point
+// moves at most skin / 2 until the next build, so a triangle closer than r_c at any step of the
+// interval is among them). A triangle's nodes are all within (distance + longest edge) of the
+// particle, so every such triangle is found through a listed (particle, node) pair while the
+// longest edge stays below 2 h - r_c; longer edges are counted (stats().long_edges).
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "cells.hpp"
+#include "rbc/sph/box.hpp"
+#include "rbc/sph/neighbours.hpp"
+#include "rbc/sph/particles.hpp"
+
+namespace rbc::flow {
+
+// The point of triangle (a, b, c) nearest to p and its barycentric weights (w[0] a + w[1] b +
+// w[2] c); Ericson, Real-Time Collision Detection, section 5.1.5, by Voronoi regions. A
+// degenerate triangle gives its nearest vertex.
+struct NearestPoint {
+  Eigen::Vector3d q;
+  std::array<double, 3> w;
+};
+NearestPoint nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                 const Eigen::Vector3d& c);
+
+class MembraneContact {
+ public:
+  // k: contact acceleration per unit partner mass at d = 0 (um/us^2/pg); range r_c (um);
+  // list_reach: the radius up to which the lists hold every pair (radius + skin) and skin.
+  MembraneContact(const Cells& cells, const sph::Box& box, double k, double range, double list_reach, double skin);
+
+  // After every list build (the lists and the particles' reference positions x0 of that build;
+  // the cells' index map must be current).
+  void rebuild(const sph::ParticleSet& p, const sph::VerletList& lists);
+  // Adds the contact forces to fx, fy, fz (after the membrane forces were set, which overwrite
+  // the nodes' forces): the fluid particles' forces of the previous call are reset first.
+  void add_forces(sph::ParticleSet& p);
+
+  struct Stats {
+    size_t candidates = 0;     // (particle, triangle) pairs of the current lists
+    size_t active = 0;         // contacts in range at the last add_forces
+    size_t max_active = 0;     // largest `active` since the start
+    double min_distance = 0;   // smallest particle-surface distance in range at the last call (um; r_c if none)
+    double max_edge = 0;       // longest membrane edge at the last build (um)
+    long long_edges = 0;       // builds at which the longest edge exceeded 2 h - r_c
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  struct Candidate {
+    std::uint32_t particle;
+    std::int32_t cell, triangle;
+  };
+  const Cells& cells_;
+  sph::Box box_;
+  double k_, rc_, reach_, skin_;
+  std::vector<std::uint32_t> tri_off_, tri_of_node_;  // CSR: the triangles of each mesh node
+  std::vector<std::int32_t> local_;       // particle index -> its mesh node number (membrane nodes), else -1
+  std::vector<std::uint32_t> corner_;     // particle index of each corner: 3 per triangle, cell after cell
+  std::vector<Candidate> cand_;           // sorted by (particle, cell, triangle)
+  std::vector<std::uint32_t> group_;      // start of each (particle, cell) run in cand_, + end
+  std::vector<std::uint32_t> touched_;    // non-node particles whose force the last call set
+  bool reset_all_ = true;                 // after a build (re-sort) or at the start: reset every fluid force
+  Stats stats_;
+};
+
+}  // namespace rbc::flow
