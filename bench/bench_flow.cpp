@@ -5,9 +5,10 @@
 // particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
 // particles reported separately and not counted), wall seconds per simulated microsecond, the
 // share of time in the membrane forces and the surface contact, the coupled / plasma-only ratio, and peak memory.
-// Then the coupled case at the previous default viscous number 0.125 against the current one
-// (issue #12), interleaved (A, B, A, B, A, B; one run each), with their time steps, the medians
-// and the ratio of wall seconds per simulated microsecond.
+// Then the coupled case at a previous default against the current one, interleaved (A, B, A, B,
+// A, B; one run each), with their time steps, the medians and the ratio of wall seconds per
+// simulated microsecond: the viscous number 0.125 (issue #12) and the node-based membrane
+// contact (issue #9).
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -17,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+#include <string>
 
 #include "rbc/measures.hpp"
 #include "rbc/membrane_file.hpp"
@@ -117,27 +119,36 @@ int main(int argc, char** argv) {
   std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,
               100 * c.membrane_share);
   std::printf("coupled / plasma-only particle-steps per second (%d threads): %.3f\n", threads, c.rate / ref.rate);
-  {
-    // the viscous number: the previous default (Morris's 0.125) against the current one
-    auto old_over = coupled_over;
-    old_over.push_back("sph.viscous_number=0.125");
-    const auto old_cfg = config::Config::load(flow::schema(), "", old_over);
-    const double visc = coupled.real("sph.viscous_number");
-    std::vector<double> a, b;
+  // A previous setting (A) against the current default (B), coupled, interleaved A, B, A, B, A, B
+  // (one run each): time steps, s per simulated us, the medians and their ratio.
+  const auto interleaved = [&](const std::string& override_a, const std::string& what) {
+    auto over = coupled_over;
+    over.push_back(override_a);
+    const auto cfg_a = config::Config::load(flow::schema(), "", over);
+    std::vector<double> a, b, ra_rate, rb_rate;
     double dt_a = 0, dt_b = 0;
     for (int rep = 0; rep < 3; ++rep) {
-      const Result ra = measure(old_cfg, threads, steps, 1), rb = measure(coupled, threads, steps, 1);
+      const Result ra = measure(cfg_a, threads, steps, 1), rb = measure(coupled, threads, steps, 1);
       a.push_back(ra.s_per_us);
       b.push_back(rb.s_per_us);
+      ra_rate.push_back(ra.rate);
+      rb_rate.push_back(rb.rate);
       dt_a = ra.dt;
       dt_b = rb.dt;
-      std::printf("coupled, viscous number 0.125 / %.3g, pair %d: %.3f / %.3f s per simulated us\n", visc, rep + 1,
-                  ra.s_per_us, rb.s_per_us);
+      std::printf("coupled, %s, pair %d: %.3f / %.3f s per simulated us, %.3f / %.3f M particle-steps/s\n",
+                  what.c_str(), rep + 1, ra.s_per_us, rb.s_per_us, ra.rate, rb.rate);
     }
-    std::printf("coupled, viscous number 0.125: dt %.4e us, %.3f s per simulated us (median); %.3g: dt %.4e us, %.3f "
-                "s per simulated us; ratio (current / previous) %.3f\n",
-                dt_a, median(a), visc, dt_b, median(b), median(b) / median(a));
-  }
+    std::printf("coupled, %s: dt %.4e / %.4e us; medians %.3f / %.3f s per simulated us, %.3f / %.3f M "
+                "particle-steps/s; ratio of s per simulated us (current / previous) %.3f\n",
+                what.c_str(), dt_a, dt_b, median(a), median(b), median(ra_rate), median(rb_rate),
+                median(b) / median(a));
+  };
+  // the viscous number: the previous default (Morris's 0.125) against the current one
+  char visc[64];
+  std::snprintf(visc, sizeof visc, "viscous number 0.125 / %.3g", coupled.real("sph.viscous_number"));
+  interleaved("sph.viscous_number=0.125", visc);
+  // the membrane contact: node-based in the pair loop (the earlier rule) against the surface's
+  interleaved("cells.contact_model=nodes", "contact nodes / " + coupled.string("cells.contact_model"));
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak memory (max RSS): %.1f MiB\n", ru.ru_maxrss / 1024.0);

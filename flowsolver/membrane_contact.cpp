@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -66,10 +67,16 @@ MembraneContact::MembraneContact(const Cells& cells, const sph::Box& box, double
 void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& lists) {
   const auto& topo = cells_.file().topo;
   const size_t nc = cells_.count(), ntri = topo.triangles.size(), n = p.size();
+  // which node of which cell each particle is, from the cells' own lists (not the particles'
+  // cell field: a checkpoint's values are not trusted to agree)
   local_.assign(n, -1);
+  owner_.assign(n, -1);
   corner_.resize(3 * ntri * nc);
   for (size_t c = 0; c < nc; ++c)
-    for (int v = 0; v < topo.num_nodes; ++v) local_[cells_.index_of(c, v)] = v;
+    for (int v = 0; v < topo.num_nodes; ++v) {
+      local_[cells_.index_of(c, v)] = v;
+      owner_[cells_.index_of(c, v)] = static_cast<std::int32_t>(c);
+    }
   for (size_t c = 0; c < nc; ++c)
     for (size_t t = 0; t < ntri; ++t)
       for (int k = 0; k < 3; ++k)
@@ -80,7 +87,10 @@ void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& 
   const auto rel = [&](const V3& xf, size_t i) {
     return V3(box_.wrap_delta(0, p.x0[i] - xf(0)), box_.wrap_delta(1, p.y0[i] - xf(1)), box_.wrap_delta(2, p.z0[i] - xf(2)));
   };
-  // the longest edge now (every corner of a triangle within D of a particle is within D + it)
+  // the longest edge now: every point of a triangle is within L_max / sqrt(3) of its nearest
+  // corner (the circumradius of an acute triangle, whose largest angle is at least 60 degrees,
+  // is L_max / (2 sin A) <= L_max / sqrt(3); an obtuse one's farthest point is on its longest
+  // edge, nearer), so a triangle within D of a particle has a corner within D + L_max / sqrt(3)
   double lmax = 0;
   for (size_t c = 0; c < nc; ++c)
     for (const auto& e : topo.edges) {
@@ -90,20 +100,20 @@ void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& 
   stats_.max_edge = lmax;
   const double near = rc_ + skin_;                       // a candidate triangle is this close
   const double reach = 0.999 * reach_;                    // every pair this close is listed
-  const double search = std::min(near + lmax, reach);     // a corner of a candidate is this close
-  if (near + lmax > reach) ++stats_.long_edges;
+  const double cover = near + lmax / std::sqrt(3.0);
+  const double search = std::min(cover, reach);           // some corner of a candidate is this close
+  if (cover > reach) ++stats_.long_edges;
   const double s2 = search * search;
   const int nt = omp_get_max_threads();
   std::vector<std::vector<Candidate>> part(static_cast<size_t>(nt));
-  const auto mem = static_cast<std::uint8_t>(Species::membrane);
 #pragma omp parallel num_threads(nt)
   {
     auto& out = part[static_cast<size_t>(omp_get_thread_num())];
     // particle f against the triangles of node m's membrane around m; a triangle is taken from
     // its first corner (in its own order) within `search` of f, so each is taken once
     const auto consider = [&](size_t f, size_t m) {
-      const int c = p.cell[m];
-      if (p.species[f] == mem && p.cell[f] == c) return;  // a membrane with itself: its own terms
+      const int c = owner_[m];
+      if (owner_[f] == c) return;  // a membrane with itself: its own terms
       const V3 xf = ref(f);
       if (rel(xf, m).squaredNorm() >= s2) return;
       const auto v = static_cast<size_t>(local_[m]);
@@ -122,11 +132,11 @@ void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& 
       if (p.is_wall(i)) continue;
       const auto nb = lists.of(i);
       const size_t nf = lists.split(i);
-      const bool mi = p.species[i] == mem && local_[i] >= 0;
+      const bool mi = local_[i] >= 0;
       for (size_t k = 0; k < nf; ++k) {
         const size_t j = nb[k];
         if (mi) consider(j, i);
-        if (p.species[j] == mem && local_[j] >= 0) consider(i, j);
+        if (local_[j] >= 0) consider(i, j);
       }
     }
   }
@@ -145,11 +155,11 @@ void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& 
 }
 
 void MembraneContact::add_forces(sph::ParticleSet& p) {
-  const auto mem = static_cast<std::uint8_t>(Species::membrane);
+  if (owner_.size() != p.size()) throw std::logic_error("MembraneContact::add_forces: the candidates are not built for these particles");
   const auto cyt = static_cast<std::uint8_t>(Species::cytoplasm);
   if (reset_all_) {
     for (size_t i = 0; i < p.size(); ++i)
-      if (!p.is_wall(i) && p.species[i] != mem) p.fx[i] = p.fy[i] = p.fz[i] = 0;
+      if (!p.is_wall(i) && owner_[i] < 0) p.fx[i] = p.fy[i] = p.fz[i] = 0;
     reset_all_ = false;
   } else {
     for (auto i : touched_) p.fx[i] = p.fy[i] = p.fz[i] = 0;
@@ -219,7 +229,7 @@ void MembraneContact::add_forces(sph::ParticleSet& p) {
       p.fx[f] += h.F(0);
       p.fy[f] += h.F(1);
       p.fz[f] += h.F(2);
-      if (p.species[f] != mem) touched_.push_back(h.particle);
+      if (owner_[f] < 0) touched_.push_back(h.particle);  // a node's force is set anew by the membrane's
       for (int q = 0; q < 3; ++q) {
         const size_t m = h.corners[q];
         p.fx[m] -= h.w[static_cast<size_t>(q)] * h.F(0);

@@ -16,9 +16,11 @@
 // Candidates (particle, cell, triangle) are gathered at every neighbour-list build from the
 // lists and the reference positions: a triangle within r_c + skin of the particle (each point
 // moves at most skin / 2 until the next build, so a triangle closer than r_c at any step of the
-// interval is among them). A triangle's nodes are all within (distance + longest edge) of the
-// particle, so every such triangle is found through a listed (particle, node) pair while the
-// longest edge stays below 2 h - r_c; longer edges are counted (stats().long_edges).
+// interval is among them). Some corner of such a triangle is within r_c + skin + L_max / sqrt(3)
+// of the particle (L_max the longest edge), so every one is found through a listed (particle,
+// node) pair while that stays within the lists' reach (2 h + skin: L_max up to 1.8 um at dp
+// 0.5, 2.4 times the quick mesh's longest rest edge); builds where it does not are counted
+// (stats().long_edges).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -61,7 +63,7 @@ class MembraneContact {
     size_t max_active = 0;     // largest `active` since the start
     double min_distance = 0;   // smallest particle-surface distance in range at the last call (um; r_c if none)
     double max_edge = 0;       // longest membrane edge at the last build (um)
-    long long_edges = 0;       // builds at which the longest edge exceeded 2 h - r_c
+    long long_edges = 0;       // builds at which the longest edge was beyond what the lists cover
   };
   const Stats& stats() const { return stats_; }
 
@@ -75,6 +77,7 @@ class MembraneContact {
   double k_, rc_, reach_, skin_;
   std::vector<std::uint32_t> tri_off_, tri_of_node_;  // CSR: the triangles of each mesh node
   std::vector<std::int32_t> local_;       // particle index -> its mesh node number (membrane nodes), else -1
+  std::vector<std::int32_t> owner_;       // particle index -> the cell whose node it is, else -1
   std::vector<std::uint32_t> corner_;     // particle index of each corner: 3 per triangle, cell after cell
   std::vector<Candidate> cand_;           // sorted by (particle, cell, triangle)
   std::vector<std::uint32_t> group_;      // start of each (particle, cell) run in cand_, + end

@@ -62,7 +62,8 @@ TEST(MembraneContact, NearestPointOfATriangleAgainstBruteForce) {
 namespace {
 
 // One spherical membrane of 162 nodes (radius 2 um: edges ~0.6 um, a triangle's middle ~0.35 um
-// from its corners) across the periodic boundary x = 0 of a 10 um box, with plasma particles
+// from its corners, the longest 0.8 um; radius 3.5 um: the longest 1.4 um, longer than those of a cell
+// entering the S2 constriction, 1.26 um) across the periodic boundary x = 0 of a 10 um box, with plasma particles
 // just outside it and cytoplasm particles just inside, each within the contact range of the
 // surface, many of them over the middle of a triangle.
 struct Scene {
@@ -75,18 +76,18 @@ struct Scene {
   std::vector<size_t> fluid;  // indices of the plasma and cytoplasm particles
   int nodes = 0;
 
-  Scene() {
+  explicit Scene(double radius = 2.0) {
     box.lo = {0, 0, 0};
     box.hi = {10, 10, 10};
     box.periodic = {true, true, true};
-    const SurfaceMesh s = make_sphere_mesh(162, 2.0);
+    const SurfaceMesh s = make_sphere_mesh(162, radius);
     MembraneFileData f;
     f.topo = s.topo;
     f.rest = s.x;
     f.sphere = s.x;
     f.ref = MembraneReference::from_sphere(s.topo, s.x, 1.0);
     f.moduli = MembraneModuli::defaults();
-    f.radius = 2.0;
+    f.radius = radius;
     f.reduced_volume = 1.0;
     cells = std::make_unique<flow::Cells>(f, std::vector<flow::CellPlacement>{{V3(0.3, 5, 5), V3(1, 0, 0), 1.0}});
     const Points x = (s.x.colwise() + V3(0.3, 5, 5)).eval();
@@ -154,9 +155,14 @@ struct Scene {
 
 }  // namespace
 
-TEST(MembraneContact, ForcesAreMinusTheGradientOfThePotential) {
-  Scene s;
+class ContactRadius : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(MembraneContact, ContactRadius, ::testing::Values(2.0, 3.5));
+
+TEST_P(ContactRadius, ForcesAreMinusTheGradientOfThePotential) {
+  Scene s(GetParam());
   auto mc = s.build();
+  std::printf("radius %.1f um: longest edge %.3f um, %zu candidates\n", GetParam(), mc.stats().max_edge, mc.stats().candidates);
+  EXPECT_EQ(mc.stats().long_edges, 0);
   mc.add_forces(s.p);
   EXPECT_EQ(mc.stats().active, s.fluid.size());  // every particle is in range of the surface
   // against central differences of the potential, for the fluid particles and every node
