@@ -49,108 +49,146 @@ NearestPoint nearest_on_triangle(const V3& p, const V3& a, const V3& b, const V3
   return {c, {0, 0, 1}};
 }
 
-MembraneContact::MembraneContact(const Cells& cells, const sph::Box& box, double k, double range, double list_reach,
-                                 double skin)
-    : cells_(cells), box_(box), k_(k), rc_(range), reach_(list_reach), skin_(skin) {
-  const auto& topo = cells_.file().topo;
-  tri_off_.assign(static_cast<size_t>(topo.num_nodes) + 1, 0);
-  for (const auto& t : topo.triangles)
-    for (int v : t) ++tri_off_[static_cast<size_t>(v) + 1];
-  for (size_t n = 0; n < static_cast<size_t>(topo.num_nodes); ++n) tri_off_[n + 1] += tri_off_[n];
-  tri_of_node_.resize(tri_off_.back());
-  std::vector<std::uint32_t> fill(tri_off_.begin(), tri_off_.end() - 1);
-  for (size_t t = 0; t < topo.triangles.size(); ++t)
-    for (int v : topo.triangles[t]) tri_of_node_[fill[static_cast<size_t>(v)]++] = static_cast<std::uint32_t>(t);
+MembraneContact::MembraneContact(const Cells& cells, const sph::Box& box, double k, double range, double skin)
+    : cells_(cells), box_(box), k_(k), rc_(range), skin_(skin) {
   stats_.min_distance = rc_;
 }
 
-void MembraneContact::rebuild(const sph::ParticleSet& p, const sph::VerletList& lists) {
+void MembraneContact::rebuild(const sph::ParticleSet& p) {
   const auto& topo = cells_.file().topo;
   const size_t nc = cells_.count(), ntri = topo.triangles.size(), n = p.size();
   // which node of which cell each particle is, from the cells' own lists (not the particles'
   // cell field: a checkpoint's values are not trusted to agree)
-  local_.assign(n, -1);
   owner_.assign(n, -1);
   corner_.resize(3 * ntri * nc);
   for (size_t c = 0; c < nc; ++c)
-    for (int v = 0; v < topo.num_nodes; ++v) {
-      local_[cells_.index_of(c, v)] = v;
-      owner_[cells_.index_of(c, v)] = static_cast<std::int32_t>(c);
-    }
+    for (int v = 0; v < topo.num_nodes; ++v) owner_[cells_.index_of(c, v)] = static_cast<std::int32_t>(c);
   for (size_t c = 0; c < nc; ++c)
     for (size_t t = 0; t < ntri; ++t)
       for (int k = 0; k < 3; ++k)
         corner_[3 * (c * ntri + t) + static_cast<size_t>(k)] =
             static_cast<std::uint32_t>(cells_.index_of(c, topo.triangles[t][static_cast<size_t>(k)]));
-  const auto ref = [&](size_t i) { return V3(p.x0[i], p.y0[i], p.z0[i]); };
-  // displacement from particle f to a point, minimum image
-  const auto rel = [&](const V3& xf, size_t i) {
-    return V3(box_.wrap_delta(0, p.x0[i] - xf(0)), box_.wrap_delta(1, p.y0[i] - xf(1)), box_.wrap_delta(2, p.z0[i] - xf(2)));
+  // displacement from x to particle i's reference position, minimum image
+  const auto rel = [&](const V3& x, size_t i) {
+    return V3(box_.wrap_delta(0, p.x0[i] - x(0)), box_.wrap_delta(1, p.y0[i] - x(1)), box_.wrap_delta(2, p.z0[i] - x(2)));
   };
-  // the longest edge now: every point of a triangle is within L_max / sqrt(3) of its nearest
-  // corner (the circumradius of an acute triangle, whose largest angle is at least 60 degrees,
-  // is L_max / (2 sin A) <= L_max / sqrt(3); an obtuse one's farthest point is on its longest
-  // edge, nearer), so a triangle within D of a particle has a corner within D + L_max / sqrt(3)
   double lmax = 0;
   for (size_t c = 0; c < nc; ++c)
     for (const auto& e : topo.edges) {
       const size_t a = cells_.index_of(c, e[0]), b = cells_.index_of(c, e[1]);
-      lmax = std::max(lmax, rel(ref(a), b).norm());
+      lmax = std::max(lmax, rel(V3(p.x0[a], p.y0[a], p.z0[a]), b).norm());
     }
   stats_.max_edge = lmax;
-  const double near = rc_ + skin_;                       // a candidate triangle is this close
-  const double reach = 0.999 * reach_;                    // every pair this close is listed
-  const double cover = near + lmax / std::sqrt(3.0);
-  const double search = std::min(cover, reach);           // some corner of a candidate is this close
-  if (cover > reach) ++stats_.long_edges;
-  const double s2 = search * search;
+  const double near = rc_ + skin_;  // a candidate triangle is this close
+  // A grid of the box with cells of about 2 near (fewer where the box is large), each listing
+  // the triangles whose bounding box grown by `near` overlaps it: a particle's candidates are
+  // among its own cell's triangles, whatever the triangles' size.
+  std::array<int, 3> dim{};
+  std::array<double, 3> g{};
+  double size = 2 * near;
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      dim[static_cast<size_t>(a)] = std::max(1, static_cast<int>(box_.length(a) / size));
+      cells *= dim[static_cast<size_t>(a)];
+    }
+    if (cells <= 8.0 * static_cast<double>(n) + 1e5) break;
+    size *= 1.5;
+  }
+  for (int a = 0; a < 3; ++a) g[static_cast<size_t>(a)] = box_.length(a) / dim[static_cast<size_t>(a)];
+  // the grid index range [lo, hi] along axis a of the interval [x0, x1] (periodic axes
+  // wrapped, the whole axis where it spans it; walled axes clamped to the box)
+  const auto range = [&](int a, double x0, double x1, int& lo, int& hi) {
+    const auto A = static_cast<size_t>(a);
+    const double l0 = std::floor((x0 - box_.lo[A]) / g[A]), l1 = std::floor((x1 - box_.lo[A]) / g[A]);
+    if (box_.periodic[A]) {
+      if (!(l1 - l0 < dim[A] - 1)) {
+        lo = 0, hi = dim[A] - 1;
+        return false;  // no wrap needed
+      }
+      lo = static_cast<int>(l0), hi = static_cast<int>(l1);
+      return true;
+    }
+    lo = static_cast<int>(std::clamp(l0, 0.0, dim[A] - 1.0));
+    hi = static_cast<int>(std::clamp(l1, 0.0, dim[A] - 1.0));
+    return false;
+  };
+  const auto wrap = [&](int a, int i) {
+    const int d = dim[static_cast<size_t>(a)];
+    return ((i % d) + d) % d;
+  };
+  const auto cell_index = [&](int i, int j, int k) {
+    return (static_cast<size_t>(wrap(2, k)) * static_cast<size_t>(dim[1]) + static_cast<size_t>(wrap(1, j))) *
+               static_cast<size_t>(dim[0]) + static_cast<size_t>(wrap(0, i));
+  };
+  const size_t ncells = static_cast<size_t>(dim[0]) * static_cast<size_t>(dim[1]) * static_cast<size_t>(dim[2]);
+  // the triangles' boxes (corners unwrapped next to the first), then a counting sort into cells
+  std::vector<std::array<int, 6>> span(nc * ntri);
+  for (size_t c = 0; c < nc; ++c)
+    for (size_t t = 0; t < ntri; ++t) {
+      const std::uint32_t* cr = corner_.data() + 3 * (c * ntri + t);
+      const V3 x0(p.x0[cr[0]], p.y0[cr[0]], p.z0[cr[0]]);
+      V3 lo = x0, hi = x0;
+      for (int q = 1; q < 3; ++q) {
+        const V3 y = x0 + rel(x0, cr[q]);
+        lo = lo.cwiseMin(y);
+        hi = hi.cwiseMax(y);
+      }
+      auto& sp = span[c * ntri + t];
+      for (int a = 0; a < 3; ++a) range(a, lo(a) - near, hi(a) + near, sp[static_cast<size_t>(2 * a)], sp[static_cast<size_t>(2 * a + 1)]);
+    }
+  std::vector<std::uint32_t> start(ncells + 1, 0);
+  const auto for_cells = [&](const std::array<int, 6>& sp, auto&& f) {
+    for (int k = sp[4]; k <= sp[5]; ++k)
+      for (int j = sp[2]; j <= sp[3]; ++j)
+        for (int i = sp[0]; i <= sp[1]; ++i) f(cell_index(i, j, k));
+  };
+  for (const auto& sp : span) for_cells(sp, [&](size_t cell) { ++start[cell + 1]; });
+  for (size_t k = 0; k < ncells; ++k) start[k + 1] += start[k];
+  std::vector<std::uint32_t> tris(start.back()), fill(start.begin(), start.end() - 1);
+  for (size_t id = 0; id < span.size(); ++id)
+    for_cells(span[id], [&](size_t cell) { tris[fill[cell]++] = static_cast<std::uint32_t>(id); });
+  // each fluid particle against its cell's triangles (not its own membrane's); per-thread
+  // parts of consecutive particles, concatenated in order
   const int nt = omp_get_max_threads();
   std::vector<std::vector<Candidate>> part(static_cast<size_t>(nt));
 #pragma omp parallel num_threads(nt)
   {
     auto& out = part[static_cast<size_t>(omp_get_thread_num())];
-    // particle f against the triangles of node m's membrane around m; a triangle is taken from
-    // its first corner (in its own order) within `search` of f, so each is taken once
-    const auto consider = [&](size_t f, size_t m) {
-      const int c = owner_[m];
-      if (owner_[f] == c) return;  // a membrane with itself: its own terms
-      const V3 xf = ref(f);
-      if (rel(xf, m).squaredNorm() >= s2) return;
-      const auto v = static_cast<size_t>(local_[m]);
-      for (std::uint32_t k = tri_off_[v]; k < tri_off_[v + 1]; ++k) {
-        const std::uint32_t t = tri_of_node_[k];
-        const std::uint32_t* cr = corner_.data() + 3 * (static_cast<size_t>(c) * ntri + t);
-        bool first = true;
-        for (int q = 0; q < 3 && cr[q] != m; ++q) first = first && rel(xf, cr[q]).squaredNorm() >= s2;
-        if (!first) continue;
-        const NearestPoint np = nearest_on_triangle(V3::Zero(), rel(xf, cr[0]), rel(xf, cr[1]), rel(xf, cr[2]));
-        if (np.q.norm() < near) out.push_back({static_cast<std::uint32_t>(f), c, static_cast<std::int32_t>(t)});
-      }
-    };
-#pragma omp for schedule(static, 1024)
+#pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (p.is_wall(i)) continue;
-      const auto nb = lists.of(i);
-      const size_t nf = lists.split(i);
-      const bool mi = local_[i] >= 0;
-      for (size_t k = 0; k < nf; ++k) {
-        const size_t j = nb[k];
-        if (mi) consider(j, i);
-        if (local_[j] >= 0) consider(i, j);
+      const V3 xi(p.x0[i], p.y0[i], p.z0[i]);
+      int ci[3];
+      for (int a = 0; a < 3; ++a) {
+        int lo = 0, hi = 0;
+        range(a, xi(a), xi(a), lo, hi);
+        ci[a] = lo;
       }
+      const size_t cell = cell_index(ci[0], ci[1], ci[2]);
+      const size_t first = out.size();
+      for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k) {
+        const std::uint32_t id = tris[k];
+        const auto c = static_cast<std::int32_t>(id / ntri);
+        if (owner_[i] == c) continue;  // a membrane with itself: its own terms
+        const std::uint32_t* cr = corner_.data() + 3 * static_cast<size_t>(id);
+        const NearestPoint np = nearest_on_triangle(V3::Zero(), rel(xi, cr[0]), rel(xi, cr[1]), rel(xi, cr[2]));
+        if (np.q.norm() < near) out.push_back({static_cast<std::uint32_t>(i), c, static_cast<std::int32_t>(id % ntri)});
+      }
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(), [](const Candidate& a, const Candidate& b) {
+        return a.cell != b.cell ? a.cell < b.cell : a.triangle < b.triangle;
+      });
     }
   }
   cand_.clear();
   for (const auto& v : part) cand_.insert(cand_.end(), v.begin(), v.end());
-  std::sort(cand_.begin(), cand_.end(), [](const Candidate& a, const Candidate& b) {
-    return a.particle != b.particle ? a.particle < b.particle : a.cell != b.cell ? a.cell < b.cell : a.triangle < b.triangle;
-  });
   group_.clear();
   for (size_t k = 0; k < cand_.size(); ++k)
     if (k == 0 || cand_[k].particle != cand_[k - 1].particle || cand_[k].cell != cand_[k - 1].cell)
       group_.push_back(static_cast<std::uint32_t>(k));
   group_.push_back(static_cast<std::uint32_t>(cand_.size()));
   stats_.candidates = cand_.size();
+  stats_.grid_entries = tris.size();
   reset_all_ = true;  // the particles were re-sorted: the indices of touched_ are stale
 }
 

@@ -14,13 +14,12 @@
 // term conserves momentum and angular momentum (F is along x_i - q) and energy.
 //
 // Candidates (particle, cell, triangle) are gathered at every neighbour-list build from the
-// lists and the reference positions: a triangle within r_c + skin of the particle (each point
-// moves at most skin / 2 until the next build, so a triangle closer than r_c at any step of the
-// interval is among them). Some corner of such a triangle is within r_c + skin + L_max / sqrt(3)
-// of the particle (L_max the longest edge), so every one is found through a listed (particle,
-// node) pair while that stays within the lists' reach (2 h + skin: L_max up to 1.8 um at dp
-// 0.5, 2.4 times the quick mesh's longest rest edge); builds where it does not are counted
-// (stats().long_edges).
+// reference positions: the triangles within r_c + skin of the particle (each point moves at
+// most skin / 2 until the next build, so a triangle closer than r_c at any step of the interval
+// is among them), found through a grid of the box whose cells list the triangles whose bounding
+// box, grown by r_c + skin, overlaps them: complete whatever the triangles' size (a cell's
+// tongue pushed into a narrow neck stretches its edges to 2 um and more, beyond what the
+// neighbour lists would reach through its nodes).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -29,7 +28,6 @@
 
 #include "cells.hpp"
 #include "rbc/sph/box.hpp"
-#include "rbc/sph/neighbours.hpp"
 #include "rbc/sph/particles.hpp"
 
 namespace rbc::flow {
@@ -46,13 +44,13 @@ NearestPoint nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d
 
 class MembraneContact {
  public:
-  // k: contact acceleration per unit partner mass at d = 0 (um/us^2/pg); range r_c (um);
-  // list_reach: the radius up to which the lists hold every pair (radius + skin) and skin.
-  MembraneContact(const Cells& cells, const sph::Box& box, double k, double range, double list_reach, double skin);
+  // k: contact acceleration per unit partner mass at d = 0 (um/us^2/pg); range r_c (um); skin:
+  // the neighbour lists' (they are rebuilt before any particle moved skin / 2).
+  MembraneContact(const Cells& cells, const sph::Box& box, double k, double range, double skin);
 
-  // After every list build (the lists and the particles' reference positions x0 of that build;
-  // the cells' index map must be current).
-  void rebuild(const sph::ParticleSet& p, const sph::VerletList& lists);
+  // After every list build (from the particles' reference positions x0 of that build; the
+  // cells' index map must be current).
+  void rebuild(const sph::ParticleSet& p);
   // Adds the contact forces to fx, fy, fz (after the membrane forces were set, which overwrite
   // the nodes' forces): the fluid particles' forces of the previous call are reset first.
   void add_forces(sph::ParticleSet& p);
@@ -63,7 +61,7 @@ class MembraneContact {
     size_t max_active = 0;     // largest `active` since the start
     double min_distance = 0;   // smallest particle-surface distance in range at the last call (um; r_c if none)
     double max_edge = 0;       // longest membrane edge at the last build (um)
-    long long_edges = 0;       // builds at which the longest edge was beyond what the lists cover
+    size_t grid_entries = 0;   // (grid cell, triangle) entries at the last build
   };
   const Stats& stats() const { return stats_; }
 
@@ -74,9 +72,7 @@ class MembraneContact {
   };
   const Cells& cells_;
   sph::Box box_;
-  double k_, rc_, reach_, skin_;
-  std::vector<std::uint32_t> tri_off_, tri_of_node_;  // CSR: the triangles of each mesh node
-  std::vector<std::int32_t> local_;       // particle index -> its mesh node number (membrane nodes), else -1
+  double k_, rc_, skin_;
   std::vector<std::int32_t> owner_;       // particle index -> the cell whose node it is, else -1
   std::vector<std::uint32_t> corner_;     // particle index of each corner: 3 per triangle, cell after cell
   std::vector<Candidate> cand_;           // sorted by (particle, cell, triangle)

@@ -74,9 +74,8 @@ void Runner::setup_solver(bool resume) {
     const auto& prm = solver_->params();
     if (prm.contact > 0 && prm.contact_surface) {
       contact_ = std::make_unique<MembraneContact>(*scene_.cells, scene_.box, solver_->contact_k(),
-                                                   prm.contact_range * prm.dp, solver_->lists().radius() + solver_->lists().skin(),
-                                                   solver_->lists().skin());
-      solver_->on_lists = [this] { contact_->rebuild(particles_, solver_->lists()); };
+                                                   prm.contact_range * prm.dp, solver_->lists().skin());
+      solver_->on_lists = [this] { contact_->rebuild(particles_); };
     }
     solver_->external_forces = [this](sph::ParticleSet& p) {
       scene_.cells->apply_forces(p, scene_.box);  // sets the nodes' forces
@@ -329,9 +328,9 @@ RunStatus Runner::run() {
     const auto& cs = contact_->stats();
     std::fprintf(stdout,
                  "membrane contact (surface, r_c %.3g um): %zu candidate pairs, %zu in range at the last step, at most %zu; "
-                 "longest edge %.3f um%s\n",
+                 "longest membrane edge %.3f um\n",
                  solver_->params().contact_range * solver_->params().dp, cs.candidates, cs.active, cs.max_active,
-                 cs.max_edge, cs.long_edges ? " (longer than the lists cover at some builds: contacts may be missed)" : "");
+                 cs.max_edge);
   }
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   rusage ru{};

@@ -61,9 +61,10 @@ TEST(MembraneContact, NearestPointOfATriangleAgainstBruteForce) {
 
 namespace {
 
-// One spherical membrane of 162 nodes (radius 2 um: edges ~0.6 um, a triangle's middle ~0.35 um
-// from its corners, the longest 0.8 um; radius 3.5 um: the longest 1.4 um, longer than those of a cell
-// entering the S2 constriction, 1.26 um) across the periodic boundary x = 0 of a 10 um box, with plasma particles
+// One spherical membrane of 162 nodes across the periodic boundary x = 0 of a 20 um box (radius
+// 2 um: edges ~0.6 um, the longest 0.8 um, a triangle's middle ~0.35 um from its corners; 3.5
+// um: the longest 1.4 um, as stretched as a cell entering the S2 constriction, 1.26 um; 6 um:
+// 2.4 um, beyond the neighbour lists' reach at dp 0.5, as a tongue pushed into a 2.5 um neck), with plasma particles
 // just outside it and cytoplasm particles just inside, each within the contact range of the
 // surface, many of them over the middle of a triangle.
 struct Scene {
@@ -72,13 +73,12 @@ struct Scene {
   Box box;
   ParticleSet p;
   std::unique_ptr<flow::Cells> cells;
-  VerletList list{2 * h, skin};
   std::vector<size_t> fluid;  // indices of the plasma and cytoplasm particles
   int nodes = 0;
 
   explicit Scene(double radius = 2.0) {
     box.lo = {0, 0, 0};
-    box.hi = {10, 10, 10};
+    box.hi = {20, 20, 20};
     box.periodic = {true, true, true};
     const SurfaceMesh s = make_sphere_mesh(162, radius);
     MembraneFileData f;
@@ -89,8 +89,8 @@ struct Scene {
     f.moduli = MembraneModuli::defaults();
     f.radius = radius;
     f.reduced_volume = 1.0;
-    cells = std::make_unique<flow::Cells>(f, std::vector<flow::CellPlacement>{{V3(0.3, 5, 5), V3(1, 0, 0), 1.0}});
-    const Points x = (s.x.colwise() + V3(0.3, 5, 5)).eval();
+    cells = std::make_unique<flow::Cells>(f, std::vector<flow::CellPlacement>{{V3(0.3, 10, 10), V3(1, 0, 0), 1.0}});
+    const Points x = (s.x.colwise() + V3(0.3, 10, 10)).eval();
     nodes = static_cast<int>(x.cols());
     std::vector<std::int64_t> ids;
     for (int n = 0; n < nodes; ++n) {
@@ -121,17 +121,29 @@ struct Scene {
     cells->reindex(p);
   }
 
-  // The lists and the contact's candidates from the current positions (as after a build).
+  // The contact's candidates from the current positions (as after a list build).
   flow::MembraneContact build() {
     p.x0 = p.x;
     p.y0 = p.y;
     p.z0 = p.z;
-    const std::vector<std::uint8_t> query(p.size(), 1);
-    list.build(box, p.positions(), query, p.species_is_wall(), true);
-    list.partition(p.species_is_wall());
-    flow::MembraneContact mc(*cells, box, k, rc, list.radius() + list.skin(), list.skin());
-    mc.rebuild(p, list);
+    flow::MembraneContact mc(*cells, box, k, rc, skin);
+    mc.rebuild(p);
     return mc;
+  }
+
+  // The corners of triangle t as one piece (across the periodic seam: each corner's image
+  // nearest the first), that piece's image nearest the point x.
+  std::array<V3, 3> triangle(const Triangle& t, const V3& x) const {
+    const auto pos = [&](int n) { return V3(p.x[size_t(n)], p.y[size_t(n)], p.z[size_t(n)]); };
+    const V3 a = pos(t[0]);
+    std::array<V3, 3> T;
+    for (int k = 0; k < 3; ++k) {
+      T[size_t(k)] = pos(t[size_t(k)]);
+      T[size_t(k)](0) = a(0) + box.wrap_delta(0, T[size_t(k)](0) - a(0));
+    }
+    const double shift = box.wrap_delta(0, a(0) - x(0)) - (a(0) - x(0));
+    for (auto& c : T) c(0) += shift;
+    return T;
   }
 
   // The contact potential, brute force over every triangle: sum over the fluid particles of
@@ -141,12 +153,11 @@ struct Scene {
     double e = 0;
     for (size_t i : fluid) {
       const V3 xi(p.x[i], p.y[i], p.z[i]);
-      const auto at = [&](int n) {
-        const size_t j = static_cast<size_t>(n);
-        return V3(xi(0) + box.wrap_delta(0, p.x[j] - xi(0)), p.y[j], p.z[j]);
-      };
       double d = 1e300;
-      for (const auto& t : topo.triangles) d = std::min(d, (xi - flow::nearest_on_triangle(xi, at(t[0]), at(t[1]), at(t[2])).q).norm());
+      for (const auto& t : topo.triangles) {
+        const auto T = triangle(t, xi);
+        d = std::min(d, (xi - flow::nearest_on_triangle(xi, T[0], T[1], T[2]).q).norm());
+      }
       if (d < rc) e += k * p.m[i] * m_node * rc / 3 * std::pow(1 - d / rc, 3);
     }
     return e;
@@ -156,13 +167,12 @@ struct Scene {
 }  // namespace
 
 class ContactRadius : public ::testing::TestWithParam<double> {};
-INSTANTIATE_TEST_SUITE_P(MembraneContact, ContactRadius, ::testing::Values(2.0, 3.5));
+INSTANTIATE_TEST_SUITE_P(MembraneContact, ContactRadius, ::testing::Values(2.0, 3.5, 6.0));
 
 TEST_P(ContactRadius, ForcesAreMinusTheGradientOfThePotential) {
   Scene s(GetParam());
   auto mc = s.build();
   std::printf("radius %.1f um: longest edge %.3f um, %zu candidates\n", GetParam(), mc.stats().max_edge, mc.stats().candidates);
-  EXPECT_EQ(mc.stats().long_edges, 0);
   mc.add_forces(s.p);
   EXPECT_EQ(mc.stats().active, s.fluid.size());  // every particle is in range of the surface
   // against central differences of the potential, for the fluid particles and every node
@@ -191,7 +201,7 @@ TEST_P(ContactRadius, ForcesAreMinusTheGradientOfThePotential) {
   // momentum and angular momentum (about the cell's centre, positions unwrapped)
   V3 P = V3::Zero(), Lm = V3::Zero();
   for (size_t i = 0; i < s.p.size(); ++i) {
-    const V3 r(s.box.wrap_delta(0, s.p.x[i] - 0.3), s.p.y[i] - 5, s.p.z[i] - 5);
+    const V3 r(s.box.wrap_delta(0, s.p.x[i] - 0.3), s.p.y[i] - 10, s.p.z[i] - 10);
     const V3 F(s.p.fx[i], s.p.fy[i], s.p.fz[i]);
     P += F;
     Lm += r.cross(F);
@@ -210,16 +220,12 @@ TEST(MembraneContact, CoversTheMiddleOfATriangleAndIsNotAddedTwice) {
     const size_t i = s.fluid[q];
     const auto& t = topo.triangles[q * 5];
     const V3 xi(s.p.x[i], s.p.y[i], s.p.z[i]);
+    const auto T = s.triangle(t, xi);
     double dnode = 1e300;
-    for (int n : t)
-      dnode = std::min(dnode, V3(s.box.wrap_delta(0, s.p.x[size_t(n)] - xi(0)), s.p.y[size_t(n)] - xi(1), s.p.z[size_t(n)] - xi(2)).norm());
+    for (const V3& c : T) dnode = std::min(dnode, (c - xi).norm());
     // every node is beyond the range, so a node contact would not act; the surface's does, with
     // the law's magnitude at the distance to the face
-    const V3 a(s.p.x[size_t(t[0])], s.p.y[size_t(t[0])], s.p.z[size_t(t[0])]);
-    const V3 b(s.p.x[size_t(t[1])], s.p.y[size_t(t[1])], s.p.z[size_t(t[1])]);
-    const V3 c(s.p.x[size_t(t[2])], s.p.y[size_t(t[2])], s.p.z[size_t(t[2])]);
-    const auto un = [&](V3 v) { v(0) = xi(0) + s.box.wrap_delta(0, v(0) - xi(0)); return v; };
-    const double d = (xi - flow::nearest_on_triangle(xi, un(a), un(b), un(c)).q).norm();
+    const double d = (xi - flow::nearest_on_triangle(xi, T[0], T[1], T[2]).q).norm();
     if (dnode <= Scene::rc) continue;
     ++middles;
     const double F = V3(s.p.fx[i], s.p.fy[i], s.p.fz[i]).norm();
