@@ -47,18 +47,14 @@ find_package(CLI11 CONFIG REQUIRED)
 include(cmake/Gmsh.cmake)
 
 # ---- version string recorded in every output ----
+# `git describe` of the tree at every build (cmake/version.cmake), not only at configure time.
 find_package(Git QUIET)
-set(RBC_GIT_DESCRIBE "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                  OUTPUT_VARIABLE RBC_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                  ERROR_QUIET)
-  if(NOT RBC_GIT_DESCRIBE)
-    set(RBC_GIT_DESCRIBE "unknown")
-  endif()
-endif()
-configure_file(common/src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+set(RBC_VERSION_ARGS -DSRC=${CMAKE_SOURCE_DIR}/common/src/version.cpp.in -DDST=${CMAKE_BINARY_DIR}/generated/version.cpp
+    -DROOT=${CMAKE_SOURCE_DIR} -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${RBC_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(rbc_version COMMAND ${CMAKE_COMMAND} ${RBC_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+                  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cpp
+                  COMMENT "version string from git describe")
 
 add_subdirectory(common)
 add_subdirectory(shapegen)

@@ -19,6 +19,7 @@ add_library(rbc_common
   src/membrane/membrane.cpp
   src/sph/neighbours.cpp
   ${CMAKE_BINARY_DIR}/generated/version.cpp)
+add_dependencies(rbc_common rbc_version)  # generated/version.cpp refreshed at every build
 target_include_directories(rbc_common PUBLIC include)
 target_link_libraries(rbc_common
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
