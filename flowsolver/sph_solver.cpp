@@ -268,10 +268,11 @@ void SphSolver::pad_lists() {
     work_[i + 1] = work_[i] + (p_.is_wall(i) ? 0 : up(nf) + up(nw) + 16);
   }
   pidx_.resize(poff_[n]);
-  // particles whose fluid loop needs the contact term: membrane nodes, and particles with a
-  // membrane node among their (half-list) fluid partners
+  // particles whose fluid loop needs the node contact term: membrane nodes, and particles with
+  // a membrane node among their (half-list) fluid partners (not needed with the surface contact)
   near_membrane_.assign(n, 0);
   const auto mem = static_cast<std::uint8_t>(Species::membrane);
+  if (prm_.contact > 0 && !prm_.contact_surface) {
 #pragma omp parallel for schedule(static, 1024)
   for (size_t i = 0; i < n; ++i) {
     if (p_.is_wall(i)) continue;
@@ -279,6 +280,7 @@ void SphSolver::pad_lists() {
     const auto nb = list_.of(i);
     for (size_t k = 0; k < list_.split(i) && !near; ++k) near = p_.species[nb[k]] == mem;
     near_membrane_[i] = near;
+  }
   }
 #pragma omp parallel for schedule(static, 1024)
   for (size_t i = 0; i < n; ++i) {

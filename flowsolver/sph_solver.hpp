@@ -73,7 +73,7 @@ class SphSolver {
   // Called after every re-sort with the permutation applied (new[k] = old[order[k]]).
   std::function<void(const std::vector<std::uint32_t>&)> on_reorder;
   // Called after every neighbour-list build (after on_reorder), with lists() and the reference
-  // positions x0 of that build in place.
+  // positions x0 of that build in place (the surface contact gathers its candidates there).
   std::function<void()> on_lists;
   const sph::VerletList& lists() const { return list_; }
 
@@ -162,7 +162,6 @@ class SphSolver {
  public:
   double contact_k() const;  // the contact acceleration per unit partner mass at r = 0
 
- public:
   // The group a fluid particle's density diffusion and contact force are decided by: 0 plasma,
   // c + 1 the cytoplasm of cell c, -(c + 1) the membrane of cell c. Diffusion acts only between
   // particles of one group; the contact force between a membrane node and any particle of
