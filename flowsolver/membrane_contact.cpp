@@ -279,7 +279,7 @@ void MembraneContact::add_forces(sph::ParticleSet& p) {
     }
   stats_.active = active;
   stats_.max_active = std::max(stats_.max_active, active);
-  stats_.min_distance = dmin;
+  stats_.min_distance = std::min(stats_.min_distance, dmin);
 }
 
 }  // namespace rbc::flow

@@ -328,9 +328,9 @@ RunStatus Runner::run() {
     const auto& cs = contact_->stats();
     std::fprintf(stdout,
                  "membrane contact (surface, r_c %.3g um): %zu candidate pairs, %zu in range at the last step, at most %zu; "
-                 "longest membrane edge %.3f um\n",
+                 "closest approach %s; longest membrane edge %.3f um\n",
                  solver_->params().contact_range * solver_->params().dp, cs.candidates, cs.active, cs.max_active,
-                 cs.max_edge);
+                 cs.max_active ? (std::to_string(cs.min_distance) + " um").c_str() : "none", cs.max_edge);
   }
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   rusage ru{};
