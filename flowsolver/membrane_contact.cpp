@@ -101,17 +101,14 @@ void MembraneContact::rebuild(const sph::ParticleSet& p) {
   const auto range = [&](int a, double x0, double x1, int& lo, int& hi) {
     const auto A = static_cast<size_t>(a);
     const double l0 = std::floor((x0 - box_.lo[A]) / g[A]), l1 = std::floor((x1 - box_.lo[A]) / g[A]);
-    if (box_.periodic[A]) {
-      if (!(l1 - l0 < dim[A] - 1)) {
-        lo = 0, hi = dim[A] - 1;
-        return false;  // no wrap needed
-      }
-      lo = static_cast<int>(l0), hi = static_cast<int>(l1);
-      return true;
+    if (!box_.periodic[A]) {
+      lo = static_cast<int>(std::clamp(l0, 0.0, dim[A] - 1.0));
+      hi = static_cast<int>(std::clamp(l1, 0.0, dim[A] - 1.0));
+    } else if (l1 - l0 < dim[A] - 1) {
+      lo = static_cast<int>(l0), hi = static_cast<int>(l1);  // wrapped by cell_index
+    } else {
+      lo = 0, hi = dim[A] - 1;
     }
-    lo = static_cast<int>(std::clamp(l0, 0.0, dim[A] - 1.0));
-    hi = static_cast<int>(std::clamp(l1, 0.0, dim[A] - 1.0));
-    return false;
   };
   const auto wrap = [&](int a, int i) {
     const int d = dim[static_cast<size_t>(a)];
@@ -188,7 +185,6 @@ void MembraneContact::rebuild(const sph::ParticleSet& p) {
       group_.push_back(static_cast<std::uint32_t>(k));
   group_.push_back(static_cast<std::uint32_t>(cand_.size()));
   stats_.candidates = cand_.size();
-  stats_.grid_entries = tris.size();
   reset_all_ = true;  // the particles were re-sorted: the indices of touched_ are stale
 }
 

@@ -61,7 +61,6 @@ class MembraneContact {
     size_t max_active = 0;     // largest `active` since the start
     double min_distance = 0;   // smallest particle-surface distance in range since this process started (um; r_c if none; not checkpointed)
     double max_edge = 0;       // longest membrane edge at the last build (um)
-    size_t grid_entries = 0;   // (grid cell, triangle) entries at the last build
   };
   const Stats& stats() const { return stats_; }
 

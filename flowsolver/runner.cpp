@@ -74,7 +74,7 @@ void Runner::setup_solver(bool resume) {
     const auto& prm = solver_->params();
     if (prm.contact > 0 && prm.contact_surface) {
       contact_ = std::make_unique<MembraneContact>(*scene_.cells, scene_.box, solver_->contact_k(),
-                                                   prm.contact_range * prm.dp, solver_->lists().skin());
+                                                   prm.contact_range * prm.dp, prm.skin * prm.h);  // the lists' skin
       solver_->on_lists = [this] { contact_->rebuild(particles_); };
     }
     solver_->external_forces = [this](sph::ParticleSet& p) {

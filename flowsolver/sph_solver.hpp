@@ -72,10 +72,9 @@ class SphSolver {
   std::function<void(sph::ParticleSet&)> external_forces;
   // Called after every re-sort with the permutation applied (new[k] = old[order[k]]).
   std::function<void(const std::vector<std::uint32_t>&)> on_reorder;
-  // Called after every neighbour-list build (after on_reorder), with lists() and the reference
-  // positions x0 of that build in place (the surface contact gathers its candidates there).
+  // Called after every neighbour-list build (after on_reorder), with the reference positions x0
+  // of that build in place (the surface contact gathers its candidates there).
   std::function<void()> on_lists;
-  const sph::VerletList& lists() const { return list_; }
 
   double time = 0;
   long steps = 0;
