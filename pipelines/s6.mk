@@ -20,6 +20,8 @@ S6_R         ?=
 S6_FIT_B     ?= 1
 # set S6_BISECT=0 to report the grid only
 S6_BISECT    ?= 1
+# sph.background_pressure (Pa) of every run; empty: p_in (README "S6": the tensile instability)
+S6_PB        ?=
 # further flowsolver keys for every run, e.g. S6_SET="run.vtk=false"
 S6_SET       ?=
 LAUNCHER     ?= local
@@ -33,7 +35,7 @@ S6PY := $(PYTHON) $(ROOT)/scripts/s6.py
 # $(1): preset (quick | paper | smoke), $(2): membrane file
 define s6_preset
 S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(CURDIR)/configs/s6_$(1).toml --membrane $(2) \
-  --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(foreach s,$(S6_SET),--set $(s))
+  --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
 $(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE
 	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS))
 	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B)

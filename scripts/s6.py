@@ -51,6 +51,15 @@ def time_cap(p, tmax_at_1000):
     return tmax_at_1000 * 1000.0 / p
 
 
+def background_pressure(p, fixed):
+    """sph.background_pressure of a run: p_in unless fixed. With 0 the fluid downstream of the
+    stenosis sits at negative pressure in the start-up transient (down to -530 Pa at 1000 Pa,
+    d_c 2.8 um), and SPH's tensile instability grows an axial jet there: the quick runs at 1000 Pa
+    through 2.8 and 4.4 um went unstable at 0.047 ms (README, S6). The transient scales with
+    p_in, so p_b = p_in keeps every pressure positive."""
+    return fixed if fixed is not None else p
+
+
 def flow_command(a, p, d):
     """The flow_run.sh command line of one run (through launch_run.sh)."""
     out = run_dir(a.study, p, d)
@@ -58,6 +67,7 @@ def flow_command(a, p, d):
         "capillary.constriction_diameter": fmt(d),
         "capillary.corner_radius": fmt(corner_radius(d, a.inlet_diameter, a.corner_radius)),
         "drive.inlet_pressure": fmt(p),
+        "sph.background_pressure": fmt(background_pressure(p, a.background_pressure)),
         "run.end_time": f"{time_cap(p, a.tmax):.6g}",
     }
     cmd = [os.path.join(HERE, "launch_run.sh"), out, os.path.join(HERE, "flow_run.sh"), a.solver, out, a.scene,
@@ -417,6 +427,8 @@ def main(argv):
     runopts.add_argument("--tmax", type=float, required=True, help="T_max at 1000 Pa (ms); scaled by 1000 / p_in")
     runopts.add_argument("--inlet-diameter", type=float, default=10.0, help="d_i (um), for R = d_i - d_c")
     runopts.add_argument("--corner-radius", type=float, default=None, help="a fixed R (um) instead of d_i - d_c")
+    runopts.add_argument("--background-pressure", type=float, default=None,
+                         help="sph.background_pressure (Pa) of every run; default p_in")
     runopts.add_argument("--set", action="append", help="a further flowsolver key=value for every run")
     r = sub.add_parser("run", parents=[runopts])
     r.add_argument("--pressure", type=float, required=True)

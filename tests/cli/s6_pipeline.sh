@@ -25,6 +25,11 @@ assert set(rows) == {"8.4", "2.8"}, rows
 assert rows["8.4"]["outcome"] == "passed" and 0.1 < float(rows["8.4"]["t_outlet_ms"]) < 0.314, rows["8.4"]
 assert rows["2.8"]["outcome"] in ("blocked", "not passed by T_max"), rows["2.8"]
 assert all(float(r["wall_s"]) > 0 for r in rows.values()), rows
+import tomllib
+for d in ("8.4", "2.8"):  # each run's resolved scene: its diameter, and the background pressure p_in
+    sc = tomllib.load(open(f"{study}/p_350/d_{d}/scene.toml", "rb"))
+    assert abs(sc["capillary"]["constriction_diameter"] - float(d)) < 1e-9, sc["capillary"]
+    assert sc["sph"]["background_pressure"] == 350.0, sc["sph"]
 (c,) = list(csv.DictReader(open(f"{study}/critical_diameter.csv")))
 assert (c["bracket_lo_um"], c["bracket_hi_um"]) == ("2.8", "8.4"), c
 assert c["d_star_fit_um"] == "" and "too few" in c["note"], c
