@@ -122,6 +122,37 @@ size_t Runner::escaped_count() const {
   return n;
 }
 
+std::string Runner::instability_report() const {
+  size_t worst = particles_.size(), lowest = particles_.size();
+  double err = -1;
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.is_wall(i)) continue;
+    const double e = std::abs(particles_.rho[i] / solver_->params().species[particles_.species[i]].rho0 - 1.0);
+    if (std::isfinite(e) && e > err) err = e, worst = i;
+    if (std::isfinite(particles_.p[i]) && (lowest == particles_.size() || particles_.p[i] < particles_.p[lowest]))
+      lowest = i;
+  }
+  if (worst == particles_.size() || lowest == particles_.size()) return "";
+  static const char* names[] = {"plasma", "cytoplasm", "membrane"};
+  const auto name = [&](size_t i) {
+    const auto k = static_cast<size_t>(particles_.species[i]);
+    return k < std::size(names) ? names[k] : "fluid";
+  };
+  char b[512];
+  const double p_low = particles_.p[lowest] / Pa, p_b = solver_->params().p_background / Pa;
+  int n = std::snprintf(b, sizeof b,
+                        "; largest density error %.4g at a %s particle at (%.2f, %.2f, %.2f) um; lowest fluid pressure "
+                        "%.0f Pa at (%.2f, %.2f, %.2f) um",
+                        err, name(worst), particles_.x[worst], particles_.y[worst], particles_.z[worst], p_low,
+                        particles_.x[lowest], particles_.y[lowest], particles_.z[lowest]);
+  if (p_low < 0 && n > 0 && static_cast<size_t>(n) < sizeof b)
+    std::snprintf(b + n, sizeof b - static_cast<size_t>(n),
+                  " (negative: SPH's tensile instability can grow there; a background pressure sph.background_pressure "
+                  "above %.0f Pa, now %.0f, keeps every pressure positive: README, Equation of state)",
+                  p_b - p_low, p_b);
+  return b;
+}
+
 void Runner::sample() {
   const auto& st = solver_->stats();
   series_.time.push_back(solver_->time / ms);
@@ -257,7 +288,8 @@ RunStatus Runner::run() {
     if (st.max_density_error > scene_.max_density_error) {
       std::ostringstream s;
       s << "unstable: density error " << st.max_density_error << " exceeds sph.max_density_error "
-        << scene_.max_density_error << " at step " << solver_->steps << " (t = " << solver_->time / ms << " ms)";
+        << scene_.max_density_error << " at step " << solver_->steps << " (t = " << solver_->time / ms << " ms)"
+        << instability_report();
       message_ = s.str();
       status = RunStatus::unstable;
       break;

@@ -62,6 +62,9 @@ class Runner {
   double flow_rate_section() const;  // sum of V v_x, hat-weighted (half-width 2 dp) at section_x
   double flow_rate_mean() const;     // sum V v_x / L
   size_t escaped_count() const;
+  // Where the largest density error sits and the lowest fluid pressure now, with a hint when a
+  // pressure is negative (SPH's tensile instability): appended to the "unstable" message.
+  std::string instability_report() const;
 
  private:
   Runner(std::ostream& log) : log_(log) {}

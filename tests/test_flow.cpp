@@ -1,6 +1,7 @@
 // flowsolver through its scene / runner path: gmsh -> CGAL -> seeding -> SPH.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -160,6 +161,46 @@ TEST(StenosedCapillary, QuiescentStaysAtRestDrivenFlows) {
   std::printf("stenosed capillary (dp 0.5): driven mean speed %.4e m/s; quiescent max speed %.4e m/s = %.3f%%\n",
               u_driven, v_max, 100 * v_max / u_driven);
   EXPECT_LE(v_max, 0.005 * u_driven);
+}
+
+// A run stopped as unstable says where its largest density error is and what the lowest fluid
+// pressure is, and names the background pressure when that pressure is negative (the S6 runs
+// through narrow necks went unstable so). Made unstable on purpose: a driven tube with a density
+// error threshold of 2e-4, hit within the first steps of the start-up.
+TEST(UnstableRun, MessageNamesTheLowestPressureAndTheBackgroundPressure) {
+  const double L = 4.8;
+  for (const double p_b : {0.0, 1000.0}) {
+    std::ostringstream log;
+    flow::Runner r(scene({"capillary.length=" + std::to_string(L), "capillary.constriction_diameter=10.0",
+                          "capillary.constriction_x=2.4", "sph.dp=0.5", "drive.inlet_pressure=" + std::to_string(1000.0 * L / 57.2),
+                          "sph.background_pressure=" + std::to_string(p_b), "sph.max_density_error=2e-4",
+                          "run.end_time=0.02", "run.output_dir=" + tmpdir("unstable"), "run.vtk=false"}),
+                   log);
+    ASSERT_EQ(r.run(), flow::RunStatus::unstable) << r.message();
+    const std::string msg = r.message();
+    // the state the run stopped on: its lowest fluid pressure and its largest density error
+    const auto& p = r.particles();
+    double p_low = 1e300, err = 0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (p.is_wall(i)) continue;
+      p_low = std::min(p_low, p.p[i] / units::Pa);
+      err = std::max(err, std::abs(p.rho[i] / r.solver().params().species[p.species[i]].rho0 - 1.0));
+    }
+    std::printf("p_b %.0f Pa: %s\n", p_b, msg.c_str());
+    const auto at = msg.find("lowest fluid pressure ");
+    ASSERT_NE(at, std::string::npos) << msg;
+    EXPECT_NEAR(std::stod(msg.substr(at + 22)), p_low, 0.5) << msg;
+    const auto e_at = msg.find("largest density error ");
+    ASSERT_NE(e_at, std::string::npos) << msg;
+    EXPECT_NEAR(std::stod(msg.substr(e_at + 22)), err, 1e-3 * err) << msg;
+    if (p_b == 0.0) {
+      EXPECT_LT(p_low, 0.0);  // the start-up rarefies somewhere
+      EXPECT_NE(msg.find("sph.background_pressure above"), std::string::npos) << msg;
+    } else {
+      EXPECT_GT(p_low, 0.0);
+      EXPECT_EQ(msg.find("negative"), std::string::npos) << msg;
+    }
+  }
 }
 
 // A user's closed surface (here: the gmsh capillary written as ASCII STL) seeds like the
