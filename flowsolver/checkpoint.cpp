@@ -66,6 +66,29 @@ void Runner::write_checkpoint(const std::string& path) {
   af.commit();
 }
 
+std::string Runner::continue_mismatch(const std::string& path, const config::Config& fresh) {
+  auto f = h5::File::open_read(path);
+  if (!f.has_attr("schema") || f.attr_string("schema") != kCheckpointSchema)
+    throw io::IoError(path + ": not a flowsolver checkpoint");
+  if (f.attr_int("schema_version") != kCheckpointVersion)
+    return path + " has checkpoint schema version " + std::to_string(f.attr_int("schema_version")) +
+           ", this program reads " + std::to_string(kCheckpointVersion);
+  const auto made = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  const auto diff = fresh.differences(made, "run.");
+  if (!diff.empty()) {
+    std::string why = "the scene differs from the one " + path + " was made with:";
+    for (const auto& d : diff) why += " " + d + ";";
+    why.pop_back();
+    return why;
+  }
+  if (f.has_attr("membrane_file_digest")) {
+    const std::string mf = fresh.string("cells.membrane_file");
+    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
+      return "the membrane file " + mf + " differs in content from the one " + path + " was made with";
+  }
+  return "";
+}
+
 std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vector<std::string>& overrides,
                                        std::ostream& log) {
   auto f = h5::File::open_read(path);
@@ -78,6 +101,9 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     if (o.rfind("run.", 0) != 0)
       throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
   auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  if (f.has_attr("version") && f.attr_string("version") != version_string())
+    log << "continuing a checkpoint written by " << f.attr_string("version") << " with " << version_string()
+        << " (the outputs will name the latter; this line records the former)\n";
   const std::string first_dir = cfg.string("run.output_dir");  // where the run wrote so far
   cfg.apply_overrides(overrides);
   std::unique_ptr<Runner> rp(new Runner(log));

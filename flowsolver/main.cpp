@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "rbc/io.hpp"
@@ -14,11 +15,15 @@ using namespace rbc;
 int main(int argc, char** argv) {
   CLI::App app{"flowsolver: weakly compressible SPH flow through capillaries and the shear channel.\n" +
                version_string()};
-  std::string scene_path, resume_path;
+  std::string scene_path, resume_path, continue_path;
   std::vector<std::string> overrides;
   app.add_option("scene", scene_path, "TOML scene file");
   app.add_option("--set,-s", overrides, "Override a scene key: --set sph.dp=0.5");
   app.add_option("--resume", resume_path, "Continue from a checkpoint (only run.* keys may be overridden)");
+  app.add_option("--continue", continue_path,
+                 "With a scene: continue from this checkpoint if it exists and was made from the same scene "
+                 "(run.* keys aside, which take the scene's values) and the same membrane file content; "
+                 "else start afresh, saying why");
   app.set_version_flag("--version", version_string());
   app.footer("Exit codes: 0 finished, 2 bad input, 3 unstable run (outputs so far are valid), "
              "4 an output could not be written (full disk, quota, permissions; the files under their final "
@@ -32,8 +37,21 @@ int main(int argc, char** argv) {
   try {
     if (!resume_path.empty() && !scene_path.empty())
       throw config::ConfigError("give either a scene file or --resume, not both");
+    if (!continue_path.empty() && (scene_path.empty() || !resume_path.empty()))
+      throw config::ConfigError("--continue needs a scene file and no --resume");
     std::unique_ptr<flow::Runner> runner;
-    if (!resume_path.empty()) {
+    if (!continue_path.empty()) {
+      const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      const std::string why = std::filesystem::exists(continue_path)
+                                  ? flow::Runner::continue_mismatch(continue_path, cfg)
+                                  : "there is no checkpoint " + continue_path;
+      if (why.empty()) {
+        runner = flow::Runner::resume(continue_path, cfg.overrides_for("run."), std::cout);
+      } else {
+        std::cout << "starting afresh: " << why << "\n";
+        runner = std::make_unique<flow::Runner>(cfg, std::cout);
+      }
+    } else if (!resume_path.empty()) {
       runner = flow::Runner::resume(resume_path, overrides, std::cout);
     } else {
       const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);

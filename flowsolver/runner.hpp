@@ -41,6 +41,11 @@ class Runner {
   // Resume from a checkpoint; `overrides` may change run.* keys only.
   static std::unique_ptr<Runner> resume(const std::string& checkpoint, const std::vector<std::string>& overrides,
                                         std::ostream& log);
+  // Why `checkpoint` cannot continue the run that `fresh` describes: a different checkpoint
+  // schema version, a scene that differs outside the run.* keys (each differing key named), or a
+  // membrane file whose content differs from the one the run began with. Empty when it can.
+  // Throws io::IoError when the file is not a readable flowsolver checkpoint.
+  static std::string continue_mismatch(const std::string& checkpoint, const config::Config& fresh);
   // The solver refers to this object's particles: not copyable, not movable.
   Runner(const Runner&) = delete;
   Runner& operator=(const Runner&) = delete;

@@ -2,9 +2,12 @@
 # Run one flowsolver job for a pipeline, resuming it where an earlier try was stopped.
 #   flow_run.sh FLOWSOLVER OUT_DIR SCENE MEMBRANE_FILE [--set key=value ...]
 # Writes OUT_DIR/done when the run has finished. If OUT_DIR holds a checkpoint but no `done`
-# (the run was stopped: Ctrl-C, SIGTERM, a killed job) and the checkpoint is newer than the
-# scene, the membrane file and the solver, the run continues from it (flowsolver --resume);
-# otherwise it starts afresh.
+# (the run was stopped: Ctrl-C, SIGTERM, a killed job, a node failure), flowsolver --continue
+# decides by content, not by file times: the run continues from the checkpoint when it was
+# made from the same resolved scene (run.* keys aside: a longer run.end_time extends the run)
+# and the same membrane file content, whatever the solver binary's age (a rebuild does not
+# discard hours; the log names both versions); otherwise it starts afresh and says which key
+# or file differs.
 # Each try appends "wall_seconds exit_code" to OUT_DIR/wall_seconds. With
 # FLOW_RUN_ACCEPT_UNSTABLE=1 a run that went unstable (flowsolver exit 3) counts as finished
 # (a sweep records it as an outcome and goes on); its `done` then holds "unstable".
@@ -19,13 +22,13 @@ ck=$out/checkpoint.h5
 mkdir -p "$out"
 start=$(date +%s.%N)
 rc=0
-if [[ ! -f $out/done && -f $ck && $ck -nt $scene && $ck -nt $membrane && $ck -nt $solver ]]; then
-  echo "flow_run: resuming the stopped run in $out from $ck"
-  "$solver" --resume "$ck" || rc=$?
-else
-  rm -f "$out/done"
-  "$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" || rc=$?
+cont=()
+if [[ ! -f $out/done && -f $ck ]]; then
+  echo "flow_run: a stopped run in $out: continuing from $ck if its scene and membrane are these"
+  cont=(--continue "$ck")
 fi
+rm -f "$out/done"
+"$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" "${cont[@]}" || rc=$?
 echo "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') $rc" >> "$out/wall_seconds"
 if [[ $rc -eq 3 && ${FLOW_RUN_ACCEPT_UNSTABLE:-0} == 1 ]]; then
   echo "flow_run: the run in $out went unstable; recorded as its outcome"

@@ -47,6 +47,9 @@ add_test(NAME paraview_opens_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/pv
 set_tests_properties(paraview_opens_run PROPERTIES LABELS paraview RESOURCE_LOCK xvfb)
 add_test(NAME full_disk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/full_disk.sh $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver>)
 set_tests_properties(full_disk PROPERTIES LABELS cli)
+add_test(NAME flow_run_continue COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flow_run_continue.sh $<TARGET_FILE:flowsolver>
+         $<TARGET_FILE:shapegen> ${CMAKE_SOURCE_DIR})
+set_tests_properties(flow_run_continue PROPERTIES LABELS cli)
 add_test(NAME kill9_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill9.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(kill9_resume PROPERTIES LABELS cli)
 add_test(NAME flowsolver_signal_checkpoint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_signal.sh $<TARGET_FILE:flowsolver>)

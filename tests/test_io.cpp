@@ -148,6 +148,30 @@ TEST(Config, DefaultsAndOverrides) {
   EXPECT_EQ(d2.to_toml(), d.to_toml());
 }
 
+// What --continue compares and re-applies: the differing keys outside a prefix, each named with
+// both values, and a prefix's keys as exact overrides (a real that is not a short decimal and a
+// string with quotes survive the round trip).
+TEST(Config, DifferencesAndOverridesFor) {
+  const auto& sc = shapegen::schema();
+  const auto a = config::Config::load(sc, "", {"membrane.K_S=2e-6", "output.dir=\"x \\\"y\\\"\"", "minimizer.ftol_rel=0.1"});
+  const auto b = config::Config::load(sc, "", {"membrane.K_S=3e-6", "output.dir=other", "minimizer.ftol_rel=0.1"});
+  EXPECT_TRUE(a.differences(a, "").empty());
+  const auto d = a.differences(b, "output.");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], "membrane.K_S = 1.9999999999999999e-06 (other: 3.0000000000000001e-06)");
+  EXPECT_EQ(a.differences(b, "").size(), 2u);
+  auto c = b;
+  c.apply_overrides(a.overrides_for("output."));
+  c.apply_overrides(a.overrides_for("minimizer."));
+  EXPECT_EQ(c.string("output.dir"), "x \"y\"");
+  const auto left = c.differences(a, "");
+  ASSERT_EQ(left.size(), 1u);  // only K_S was not carried over
+  EXPECT_EQ(left[0].rfind("membrane.K_S", 0), 0u);
+  c.apply_overrides(a.overrides_for("membrane.K_S"));
+  EXPECT_TRUE(c.differences(a, "").empty());
+  EXPECT_EQ(c.to_toml(), a.to_toml());
+}
+
 namespace {
 std::string error_of(const std::string& toml, std::vector<std::string> over = {}) {
   const auto p = (tmpdir() / "c.toml").string();

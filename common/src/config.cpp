@@ -263,6 +263,22 @@ std::int64_t Config::integer(const std::string& key) const { return std::get<std
 const std::string& Config::string(const std::string& key) const { return std::get<std::string>(get(key)); }
 bool Config::boolean(const std::string& key) const { return std::get<bool>(get(key)); }
 
+namespace {
+// A value in TOML syntax that reads back to the same value (reals with 17 digits).
+std::string toml_value(const Value& v) {
+  if (auto d = std::get_if<double>(&v)) {
+    std::ostringstream n;
+    n.precision(17);
+    n << *d;
+    std::string t = n.str();
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    return t;
+  }
+  if (auto str = std::get_if<std::string>(&v)) return toml_quote(*str);
+  return show(v);
+}
+}  // namespace
+
 std::string Config::to_toml() const {
   std::map<std::string, std::vector<std::pair<std::string, Value>>> tables;
   for (const auto& [k, v] : values_) {
@@ -271,28 +287,33 @@ std::string Config::to_toml() const {
         dot == std::string::npos ? k : k.substr(dot + 1), v);
   }
   std::ostringstream s;
-  s.precision(17);
   for (const auto& [table, kv] : tables) {
     if (!table.empty()) s << "[" << table << "]\n";
-    for (const auto& [k, v] : kv) {
-      s << k << " = ";
-      if (auto d = std::get_if<double>(&v)) {
-        std::ostringstream n;
-        n.precision(17);
-        n << *d;
-        std::string t = n.str();
-        if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
-        s << t;
-      } else if (auto str = std::get_if<std::string>(&v)) {
-        s << toml_quote(*str);
-      } else {
-        s << show(v);
-      }
-      s << "\n";
-    }
+    for (const auto& [k, v] : kv) s << k << " = " << toml_value(v) << "\n";
     s << "\n";
   }
   return s.str();
+}
+
+std::vector<std::string> Config::differences(const Config& other, const std::string& skip_prefix) const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : values_) {
+    if (!skip_prefix.empty() && k.rfind(skip_prefix, 0) == 0) continue;
+    const auto it = other.values_.find(k);
+    if (it == other.values_.end()) out.push_back(k + " = " + toml_value(v) + " (other: not set)");
+    else if (it->second != v) out.push_back(k + " = " + toml_value(v) + " (other: " + toml_value(it->second) + ")");
+  }
+  for (const auto& [k, v] : other.values_)
+    if ((skip_prefix.empty() || k.rfind(skip_prefix, 0) != 0) && !values_.count(k))
+      out.push_back(k + " not set (other: " + toml_value(v) + ")");
+  return out;
+}
+
+std::vector<std::string> Config::overrides_for(const std::string& prefix) const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : values_)
+    if (k.rfind(prefix, 0) == 0) out.push_back(k + "=" + toml_value(v));
+  return out;
 }
 
 }  // namespace rbc::config

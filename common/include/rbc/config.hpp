@@ -72,6 +72,12 @@ class Config {
 
   // Resolved config as TOML (all keys, grouped by table).
   std::string to_toml() const;
+  // The keys, other than those starting with `skip_prefix`, whose values differ from other's,
+  // each as "key = this value (other: that value)"; empty when the two agree.
+  std::vector<std::string> differences(const Config& other, const std::string& skip_prefix) const;
+  // "key=value" (value in TOML syntax, exact) for every key starting with prefix: to apply this
+  // config's values of those keys to another as overrides.
+  std::vector<std::string> overrides_for(const std::string& prefix) const;
   const std::string& source() const { return source_; }
 
  private:
