@@ -103,14 +103,28 @@ def text(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+def scene_background_pressure(out):
+    """sph.background_pressure (Pa) of the run's resolved scene.toml; NaN without one."""
+    path = os.path.join(out, "scene.toml")
+    if not os.path.exists(path):
+        return float("nan")
+    import tomllib
+    try:
+        with open(path, "rb") as f:
+            return float(tomllib.load(f)["sph"]["background_pressure"])
+    except (OSError, ValueError, KeyError, TypeError, tomllib.TOMLDecodeError) as e:
+        raise SystemExit(f"s6: {path}: cannot read sph.background_pressure ({e})")
+
+
 def read_run(study, p, d):
     """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
     out = run_dir(study, p, d)
     r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
-         "wall_s": float("nan"), "version": "", "limit": float("nan")}
+         "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan")}
     done = os.path.join(out, "done")
     if not os.path.exists(done):
         return r
+    r["p_b"] = scene_background_pressure(out)
     walls = []
     if os.path.exists(os.path.join(out, "wall_seconds")):
         with open(os.path.join(out, "wall_seconds")) as f:
@@ -322,10 +336,10 @@ def report(study, pressures, tol, preset, fit_b=1.0):
     os.makedirs(study, exist_ok=True)
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version"])
+        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa"])
         for r in rows:
             w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
-                        r["version"]])
+                        r["version"], fnum(r["p_b"], "g")])
     cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
             "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
     with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
@@ -354,6 +368,10 @@ def report(study, pressures, tol, preset, fit_b=1.0):
         f.write(f"\nRuns made by: {', '.join(versions) or 'unknown'}")
         if len(versions) > 1:
             f.write(" (**more than one version**: the runs were not all made by the same program)")
+        pbs = sorted({(r["p"], r["p_b"]) for r in rows if not math.isnan(r["p_b"])})
+        if pbs:
+            f.write(". Background pressure (sph.background_pressure): " +
+                    ", ".join(f"{fmt(pb)} Pa at {fmt(p)} Pa" for p, pb in pbs))
         f.write(f". Every run: times.csv. Total wall time {sum(s['wall'] for s in summary) / 3600:.2f} h.\n")
     plot(study, rows, summary, limit, versions, preset)
     print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")

@@ -96,6 +96,8 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False):
         ev.attrs["outcome"] = outcome
         ev.attrs["passage_limit_diameter_um"] = 2.724
         ev["t_outlet"] = np.array([t_outlet, -1.0])
+    with open(os.path.join(out, "scene.toml"), "w") as f:  # as flowsolver resolves it (a part)
+        f.write(f"[drive]\ninlet_pressure = {float(p)}\n\n[sph]\nbackground_pressure = {float(p)}\ndp = 0.5\n")
 
 
 class Report(unittest.TestCase):
@@ -123,7 +125,13 @@ class Report(unittest.TestCase):
                 outcomes = [line.split(",")[2] for line in f.read().splitlines()[1:]]
             self.assertEqual(outcomes.count("unstable"), 1)
             self.assertEqual(outcomes.count("missing"), 1)
-            self.assertIn("2.724", open(os.path.join(study, "critical_diameter.md")).read())
+            md = open(os.path.join(study, "critical_diameter.md")).read()
+            self.assertIn("2.724", md)
+            self.assertIn("Background pressure (sph.background_pressure): 500 Pa at 500 Pa, 1000 Pa at 1000 Pa", md)
+            with open(os.path.join(study, "times.csv")) as f:
+                pb = {(r["p_in_Pa"], r["d_c_um"]): r["background_pressure_Pa"] for r in csv.DictReader(f)}
+            self.assertEqual(pb[("1000", "8.4")], "1000")
+            self.assertEqual(pb[("500", "5.2")], "")  # not finished: no scene read
 
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
