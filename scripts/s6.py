@@ -133,12 +133,17 @@ def read_run(study, p, d):
                 if fields:
                     walls.append(float(fields[0]))
     r["wall_s"] = sum(walls) if walls else float("nan")
+    import h5py
+    path = os.path.join(out, "cells.h5")
     with open(done) as f:
         if f.read().strip() == "unstable":
             r["outcome"] = "unstable"
+            try:  # the version that made it, where its cells.h5 was written before it stopped
+                with h5py.File(path, "r") as h:
+                    r["version"] = text(h.attrs.get("version", ""))
+            except OSError:
+                pass
             return r
-    import h5py
-    path = os.path.join(out, "cells.h5")
     try:
         with h5py.File(path, "r") as h:
             ev = h["events"]

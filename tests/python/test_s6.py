@@ -124,6 +124,9 @@ class Report(unittest.TestCase):
             with open(os.path.join(study, "times.csv")) as f:
                 outcomes = [line.split(",")[2] for line in f.read().splitlines()[1:]]
             self.assertEqual(outcomes.count("unstable"), 1)
+            with open(os.path.join(study, "times.csv")) as f:
+                unstable = [r for r in csv.DictReader(f) if r["outcome"] == "unstable"]
+            self.assertEqual(unstable[0]["version"], "test-1")  # an unstable run names its version too
             self.assertEqual(outcomes.count("missing"), 1)
             md = open(os.path.join(study, "critical_diameter.md")).read()
             self.assertIn("2.724", md)
