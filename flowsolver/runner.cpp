@@ -133,17 +133,12 @@ std::string Runner::instability_report() const {
       lowest = i;
   }
   if (worst == particles_.size() || lowest == particles_.size()) return "";
-  static const char* names[] = {"plasma", "cytoplasm", "membrane"};
-  const auto name = [&](size_t i) {
-    const auto k = static_cast<size_t>(particles_.species[i]);
-    return k < std::size(names) ? names[k] : "fluid";
-  };
   char b[512];
   const double p_low = particles_.p[lowest] / Pa, p_b = solver_->params().p_background / Pa;
   int n = std::snprintf(b, sizeof b,
                         "; largest density error %.4g at a %s particle at (%.2f, %.2f, %.2f) um; lowest fluid pressure "
                         "%.0f Pa at (%.2f, %.2f, %.2f) um",
-                        err, name(worst), particles_.x[worst], particles_.y[worst], particles_.z[worst], p_low,
+                        err, sph::species_name(static_cast<sph::Species>(particles_.species[worst])), particles_.x[worst], particles_.y[worst], particles_.z[worst], p_low,
                         particles_.x[lowest], particles_.y[lowest], particles_.z[lowest]);
   if (p_low < 0 && n > 0 && static_cast<size_t>(n) < sizeof b)
     std::snprintf(b + n, sizeof b - static_cast<size_t>(n),

@@ -24,6 +24,8 @@ import sys
 
 import numpy as np
 
+import runs
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 NOT_PASSED = ("blocked", "not passed by T_max")
 
@@ -105,15 +107,9 @@ def text(v):
 
 def scene_background_pressure(out):
     """sph.background_pressure (Pa) of the run's resolved scene.toml; NaN without one."""
-    path = os.path.join(out, "scene.toml")
-    if not os.path.exists(path):
+    if not os.path.exists(os.path.join(out, "scene.toml")):
         return float("nan")
-    import tomllib
-    try:
-        with open(path, "rb") as f:
-            return float(tomllib.load(f)["sph"]["background_pressure"])
-    except (OSError, ValueError, KeyError, TypeError, tomllib.TOMLDecodeError) as e:
-        raise SystemExit(f"s6: {path}: cannot read sph.background_pressure ({e})")
+    return runs.scene_value(runs.scene(out, "s6"), "sph.background_pressure", out, "s6")
 
 
 def read_run(study, p, d):
