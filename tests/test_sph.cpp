@@ -93,6 +93,52 @@ TEST(Neighbours, VerletListMatchesBruteForcePeriodic) {
   EXPECT_TRUE(seam);
 }
 
+// The half lists the solver uses (walls exclusive: a wall lists no wall; a fluid-fluid pair
+// once, under the smaller index; a fluid-wall pair under the fluid) against brute force with the
+// minimum image, on a box only 3 neighbour cells long along a periodic axis (every cell is then
+// a neighbour of every other, across the seam and not), with particles on the seam itself.
+TEST(Neighbours, HalfListsWithExclusiveWallsMatchBruteForce) {
+  std::mt19937 gen(11);
+  Box box;
+  box.lo = {-1, 0, 0};
+  box.hi = {2.2, 4, 3.5};  // x: 3.2 long, 3 cells of 1.0667 for the list radius 1.0
+  box.periodic = {true, false, true};
+  std::uniform_real_distribution<double> ux(-1, 2.2), uy(0, 4), uz(0, 3.5), u(0, 1);
+  const size_t n = 2000;
+  std::vector<double> x(n), y(n), z(n);
+  std::vector<std::uint8_t> wall(n), q(n, 1);
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = ux(gen);
+    y[i] = uy(gen);
+    z[i] = uz(gen);
+    wall[i] = u(gen) < 0.3;
+    if (i % 97 == 0) x[i] = box.lo[0];  // on the seam
+    if (i % 89 == 0) q[i] = 0;          // no list for these
+  }
+  const double r = 0.9, skin = 0.1, rl2 = (r + skin) * (r + skin);
+  VerletList list(r, skin);
+  list.build(box, {x, y, z}, q, wall, true);
+  size_t fluid_wall = 0, seam = 0;
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<std::uint32_t> brute;
+    for (size_t j = 0; j < n && q[i]; ++j) {
+      if (j == i || (wall[i] && wall[j]) || (!wall[i] && !wall[j] && j < i)) continue;
+      const double dx = box.wrap_delta(0, x[i] - x[j]), dy = box.wrap_delta(1, y[i] - y[j]),
+                   dz = box.wrap_delta(2, z[i] - z[j]);
+      if (dx * dx + dy * dy + dz * dz < rl2) brute.push_back(static_cast<std::uint32_t>(j));
+    }
+    auto got = std::vector<std::uint32_t>(list.of(i).begin(), list.of(i).end());
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, brute) << "particle " << i;
+    for (auto j : got) {
+      fluid_wall += !wall[i] && wall[j];
+      seam += std::abs(x[i] - x[j]) > 1.6;
+    }
+  }
+  EXPECT_GT(fluid_wall, n);  // the rules were exercised
+  EXPECT_GT(seam, n / 10);
+}
+
 TEST(Neighbours, CellOrderIsAPermutationSortedByCell) {
   std::vector<double> x = {0.1, 2.5, 0.2, 1.4}, y = {0, 0, 0, 0}, z = {0, 0, 0, 0};
   Box box;

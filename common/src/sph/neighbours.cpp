@@ -95,21 +95,54 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
   CellGrid grid(box, rl, p);
   const auto& order = grid.order();
   const auto& start = grid.cell_start();
-  // Per particle, candidates from the 27 cells, in one pass: each thread scans a contiguous
-  // range of particles into its own buffer, and the buffers are then copied in thread order.
-  // Every list is in the order of the cell sort whatever the thread count.
-  auto scan = [&](size_t i, auto&& emit) {
-    const int c = grid.cell_of(p.x[i], p.y[i], p.z[i]);
+  // Positions and flags in cell order, so that each cell's candidates are one contiguous run
+  // whose distances are computed in one vectorised pass (with the cells' image shifts in place
+  // of a minimum-image division per pair). Periodic coordinates are brought into the box first
+  // (they are, for a state the solver made; a foreign one must not lose neighbours).
+  std::vector<double> xs(n), ys(n), zs(n);
+  std::vector<std::uint8_t> ex(n, 0);
+#pragma omp parallel for schedule(static)
+  for (size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = order[k];
+    xs[k] = box.wrap_position(0, p.x[j]);
+    ys[k] = box.wrap_position(1, p.y[j]);
+    zs[k] = box.wrap_position(2, p.z[j]);
+    if (!exclusive.empty()) ex[k] = exclusive[j] != 0;
+  }
+  // Per particle, candidates from the 27 cells in a fixed order, each cell's in cell order:
+  // each thread scans a contiguous range of particles into its own buffer, and the buffers are
+  // then copied in thread order. Every list is the same whatever the thread count.
+  auto scan = [&](size_t i, std::vector<std::uint32_t>& buf) {
+    const double xi = box.wrap_position(0, p.x[i]), yi = box.wrap_position(1, p.y[i]),
+                 zi = box.wrap_position(2, p.z[i]);
+    const int c = grid.cell_of(xi, yi, zi);
     const bool excl = !exclusive.empty() && exclusive[i];
-    grid.for_each_neighbour_cell(c, [&](int nc) {
-      for (std::uint32_t k = start[nc]; k < start[nc + 1]; ++k) {
-        const std::uint32_t j = order[k];
-        if (j == i || (excl && exclusive[j])) continue;
-        if (half && !excl && j < i && (exclusive.empty() || !exclusive[j])) continue;
-        const double dx = box.wrap_delta(0, p.x[i] - p.x[j]);
-        const double dy = box.wrap_delta(1, p.y[i] - p.y[j]);
-        const double dz = box.wrap_delta(2, p.z[i] - p.z[j]);
-        if (dx * dx + dy * dy + dz * dz < rl2) emit(j);
+    constexpr std::uint32_t kChunk = 64;
+    alignas(64) double d2[kChunk];
+    grid.for_each_neighbour_cell(c, [&](int nc, double sx, double sy, double sz) {
+      for (std::uint32_t k0 = start[nc]; k0 < start[nc + 1]; k0 += kChunk) {
+        const std::uint32_t m = std::min(kChunk, start[nc + 1] - k0);
+        const double* __restrict cx = xs.data() + k0;
+        const double* __restrict cy = ys.data() + k0;
+        const double* __restrict cz = zs.data() + k0;
+#pragma omp simd
+        for (std::uint32_t q = 0; q < m; ++q) {
+          const double dx = (xi - cx[q]) - sx, dy = (yi - cy[q]) - sy, dz = (zi - cz[q]) - sz;
+          d2[q] = dx * dx + dy * dy + dz * dz;
+        }
+        // branch-free compaction: every candidate is written, the kept ones advance the end
+        size_t w = buf.size();
+        buf.resize(w + m);
+        const std::uint32_t* __restrict oj = order.data() + k0;
+        const std::uint8_t* __restrict ej = ex.data() + k0;
+        for (std::uint32_t q = 0; q < m; ++q) {
+          const std::uint32_t j = oj[q];
+          const bool exj = ej[q] != 0;
+          const bool skip = j == i || (excl && exj) || (half && !excl && j < i && !exj);
+          buf[w] = j;
+          w += static_cast<size_t>((d2[q] < rl2) & !skip);
+        }
+        buf.resize(w);
       }
     });
   };
@@ -121,7 +154,7 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
     std::vector<std::uint32_t> buf;
     for (size_t i = lo; i < hi; ++i) {
       const size_t before = buf.size();
-      if (query[i]) scan(i, [&](std::uint32_t j) { buf.push_back(j); });
+      if (query[i]) scan(i, buf);
       off_[i + 1] = buf.size() - before;  // the count, for now
     }
 #pragma omp barrier

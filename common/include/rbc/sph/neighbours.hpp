@@ -32,7 +32,12 @@ class CellGrid {
   // Particles sorted by cell (stable): order()[k] is the k-th particle.
   const std::vector<std::uint32_t>& order() const { return order_; }
   const std::vector<std::uint32_t>& cell_start() const { return start_; }  // size num_cells + 1
-  // Calls f(cell) for the 27 cells around `c` (each once, periodic wrapped).
+  // Calls f(cell, sx, sy, sz) for the 27 cells around `c` (each once, periodic wrapped), in
+  // a fixed order. (sx, sy, sz) is the image shift of that cell: for i in `c` and j in `cell`,
+  // (x_i - x_j) - sx is the x displacement to the image of j beside c (0, or -L / +L where the
+  // cell was wrapped across the low / high end of a periodic axis of length L). Where two
+  // particles are closer than the cell size this is the minimum image, bit for bit the value
+  // of Box::wrap_delta (d - L * nearbyint(d / L) with nearbyint = -1, 0 or 1).
   template <class F>
   void for_each_neighbour_cell(int c, F&& f) const;
   const std::array<int, 3>& dims() const { return nc_; }
@@ -85,25 +90,26 @@ double max_displacement(const Box& box, Positions a, Positions b);
 template <class F>
 void CellGrid::for_each_neighbour_cell(int c, F&& f) const {
   const int cx = (c / stride_[0]) % nc_[0], cy = (c / stride_[1]) % nc_[1], cz = (c / stride_[2]) % nc_[2];
-  for (int dz = -1; dz <= 1; ++dz) {
-    int z = cz + dz;
-    if (z < 0 || z >= nc_[2]) {
-      if (!box_.periodic[2]) continue;
-      z = (z + nc_[2]) % nc_[2];
+  // the neighbour index along axis a and its image shift, or false where a walled axis ends
+  auto along = [this](int a, int v, int& out, double& shift) {
+    shift = 0;
+    if (v < 0 || v >= nc_[a]) {
+      if (!box_.periodic[a]) return false;
+      shift = v < 0 ? -box_.length(a) : box_.length(a);
+      v = (v + nc_[a]) % nc_[a];
     }
+    out = v;
+    return true;
+  };
+  int x, y, z;
+  double sx, sy, sz;
+  for (int dz = -1; dz <= 1; ++dz) {
+    if (!along(2, cz + dz, z, sz)) continue;
     for (int dy = -1; dy <= 1; ++dy) {
-      int y = cy + dy;
-      if (y < 0 || y >= nc_[1]) {
-        if (!box_.periodic[1]) continue;
-        y = (y + nc_[1]) % nc_[1];
-      }
+      if (!along(1, cy + dy, y, sy)) continue;
       for (int dx = -1; dx <= 1; ++dx) {
-        int x = cx + dx;
-        if (x < 0 || x >= nc_[0]) {
-          if (!box_.periodic[0]) continue;
-          x = (x + nc_[0]) % nc_[0];
-        }
-        f(x * stride_[0] + y * stride_[1] + z * stride_[2]);
+        if (!along(0, cx + dx, x, sx)) continue;
+        f(x * stride_[0] + y * stride_[1] + z * stride_[2], sx, sy, sz);
       }
     }
   }
