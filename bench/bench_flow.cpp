@@ -5,6 +5,8 @@
 // particle-steps per second (fluid + membrane + cytoplasm particles x steps / wall second; wall
 // particles reported separately and not counted), wall seconds per simulated microsecond, the
 // share of time in the membrane forces and the surface contact, the coupled / plasma-only ratio, and peak memory.
+// Then the plasma case in a developed flow (after 0.05 ms of flow), to compare with the seeded
+// lattice's figure, and plasma-only cost scaling at dp 0.5 / 0.4 / 0.33 um (one run each).
 // Then the coupled case at a previous default against the current one, interleaved (A, B, A, B,
 // A, B; one run each), with their time steps, the medians and the ratio of wall seconds per
 // simulated microsecond: the viscous number 0.125 (issue #12) and the node-based membrane
@@ -40,6 +42,8 @@ std::string make_membrane(int nodes, const fs::path& dir) {
 struct Result {
   size_t moving = 0, wall = 0;
   double rate = 0, s_per_us = 0, membrane_share = 0, dt = 0;
+  double rebuilds = 0;       // list builds within the timed steps (median)
+  double rebuild_share = 0;  // their share of the timed wall time (median)
 };
 
 double median(std::vector<double> v) {
@@ -47,8 +51,10 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-Result measure(const config::Config& cfg, int threads, int steps, int reps = 3) {
-  std::vector<double> rates, spu, share;
+// warm_us > 0: the flow is first advanced, untimed, to that simulated time (a developed flow:
+// particles off the seeded lattice, moving, the lists rebuilt every few tens of steps).
+Result measure(const config::Config& cfg, int threads, int steps, int reps = 3, double warm_us = 0) {
+  std::vector<double> rates, spu, share, builds, build_share;
   Result out;
   for (int rep = 0; rep < reps; ++rep) {
     std::ostringstream log;
@@ -64,10 +70,16 @@ Result measure(const config::Config& cfg, int threads, int steps, int reps = 3) 
         t_mem += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       };
     }
+    while (s.time < warm_us) s.step();
+    t_mem = 0;
     const double sim0 = s.time;
+    const long builds0 = s.rebuilds;
+    const double build_s0 = s.rebuild_seconds;
     const auto t1 = std::chrono::steady_clock::now();
     for (int k = 0; k < steps; ++k) s.step();
     const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    builds.push_back(double(s.rebuilds - builds0));
+    build_share.push_back((s.rebuild_seconds - build_s0) / w);
     out.moving = out.wall = 0;
     for (size_t i = 0; i < r.particles().size(); ++i) (r.particles().is_wall(i) ? out.wall : out.moving)++;
     rates.push_back(out.moving * double(steps) / w / 1e6);
@@ -78,6 +90,8 @@ Result measure(const config::Config& cfg, int threads, int steps, int reps = 3) 
   out.rate = median(rates);
   out.s_per_us = median(spu);
   out.membrane_share = median(share);
+  out.rebuilds = median(builds);
+  out.rebuild_share = median(build_share);
   return out;
 }
 
@@ -97,13 +111,14 @@ int main(int argc, char** argv) {
                                            "cells.membrane_file=" + make_membrane(nodes, dir)});
   auto coupled = config::Config::load(flow::schema(), "", coupled_over);
   std::printf("# S2 capillary (d_c 6.8 um), dp = %.2f um, %d steps per run, median of 3\n", dp, steps);
-  std::printf("%-10s %8s %10s %8s %18s %10s %15s\n", "case", "threads", "moving", "wall", "Mparticle-steps/s", "s_per_us",
-              "membrane_share");
+  std::printf("%-10s %8s %10s %8s %18s %10s %15s %9s\n", "case", "threads", "moving", "wall", "Mparticle-steps/s",
+              "s_per_us", "membrane_share", "rebuilds");
   Result ref;
   for (int threads : {1, 2}) {
     if (threads > omp_get_num_procs()) break;
     const Result r = measure(plasma, threads, steps);
-    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma", threads, r.moving, r.wall, r.rate, r.s_per_us, "-");
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s %9.0f\n", "plasma", threads, r.moving, r.wall, r.rate,
+                r.s_per_us, "-", r.rebuilds);
     ref = r;
   }
   const int threads = std::min(2, omp_get_num_procs());
@@ -111,14 +126,43 @@ int main(int argc, char** argv) {
     auto over = base;
     over.push_back("sph.precision=double");
     const Result d = measure(config::Config::load(flow::schema(), "", over), threads, steps);
-    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s\n", "plasma-dbl", threads, d.moving, d.wall, d.rate, d.s_per_us, "-");
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s %9.0f\n", "plasma-dbl", threads, d.moving, d.wall, d.rate,
+                d.s_per_us, "-", d.rebuilds);
     std::printf("mixed (default) / double precision particle-steps per second (%d threads): %.3f\n", threads,
                 ref.rate / d.rate);
   }
   const Result c = measure(coupled, threads, steps);
-  std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%%\n", "coupled", threads, c.moving, c.wall, c.rate, c.s_per_us,
-              100 * c.membrane_share);
+  std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %14.1f%% %9.0f\n", "coupled", threads, c.moving, c.wall, c.rate,
+              c.s_per_us, 100 * c.membrane_share, c.rebuilds);
   std::printf("coupled / plasma-only particle-steps per second (%d threads): %.3f\n", threads, c.rate / ref.rate);
+  // The figure users get: the same plasma case after 0.05 ms of flow (untimed), when the
+  // particles have left the lattice and the lists are rebuilt every few tens of steps; the
+  // seeded lattice at rest needs few or no rebuilds in its first steps.
+  {
+    const double warm_us = 50;
+    const Result dv = measure(plasma, threads, steps, 1, warm_us);  // one run: the warm-up is ~4000 steps
+    std::printf("%-10s %8d %10zu %8zu %18.3f %10.3f %15s %9.0f\n", "plasma-dev", threads, dv.moving, dv.wall, dv.rate,
+                dv.s_per_us, "-", dv.rebuilds);
+    std::printf("developed (after %.0f us) / seeded-lattice plasma particle-steps per second (%d threads): %.3f; list "
+                "builds in %d steps %.0f / %.0f, their share of the wall time %.1f %% / %.1f %% (one developed run)\n",
+                warm_us, threads, dv.rate / ref.rate, steps, dv.rebuilds, ref.rebuilds, 100 * dv.rebuild_share,
+                100 * ref.rebuild_share);
+  }
+  // Cost scaling with the problem size: plasma only at dp 0.5, 0.4 and 0.33 um (about 2x the
+  // particles each), from the seeded lattice; the cost per particle-step should stay flat.
+  {
+    std::vector<std::pair<double, Result>> rows;
+    for (double d : {0.5, 0.4, 0.33}) {
+      auto over = base;
+      over[0] = "sph.dp=" + std::to_string(d);
+      rows.emplace_back(d, measure(config::Config::load(flow::schema(), "", over), threads, steps, 1));
+    }
+    for (const auto& [d, r] : rows)
+      std::printf("scaling: dp %.2f um, %zu moving / %zu wall particles, %.3f M particle-steps/s, %.1f ns per "
+                  "particle-step (%d threads, one run)\n",
+                  d, r.moving, r.wall, r.rate, 1e3 / r.rate, threads);
+    std::printf("scaling: cost per particle-step at dp 0.33 / dp 0.5: %.3f\n", rows[0].second.rate / rows[2].second.rate);
+  }
   // A previous setting (A) against the current default (B), coupled, interleaved A, B, A, B, A, B
   // (one run each): time steps, s per simulated us, the medians and their ratio.
   const auto interleaved = [&](const std::string& override_a, const std::string& what) {

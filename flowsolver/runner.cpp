@@ -264,7 +264,8 @@ RunStatus Runner::run() {
   auto last = t0;
   long last_steps = solver_->steps;
   double last_time = solver_->time;
-  const long start_steps = solver_->steps;
+  const long start_steps = solver_->steps, start_rebuilds = solver_->rebuilds;
+  const double start_rebuild_s = solver_->rebuild_seconds;
   RunStatus status = RunStatus::finished;
   while (solver_->time < t_end - 1e-12 && (max_steps == 0 || solver_->steps - start_steps < max_steps)) {
     if (g_signal) {
@@ -360,6 +361,10 @@ RunStatus Runner::run() {
                  cs.max_active ? (std::to_string(cs.min_distance) + " um").c_str() : "none", cs.max_edge);
   }
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+  if (const long builds = solver_->rebuilds - start_rebuilds; builds > 0)
+    std::fprintf(stdout, "neighbour lists: %ld builds (every %.1f steps), %.1f s, %.1f %% of the wall time\n", builds,
+                 double(solver_->steps - start_steps) / builds, solver_->rebuild_seconds - start_rebuild_s,
+                 100 * (solver_->rebuild_seconds - start_rebuild_s) / wall);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux
   std::fprintf(stdout,

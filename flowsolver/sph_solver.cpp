@@ -1,6 +1,7 @@
 #include "sph_solver.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -25,8 +26,7 @@ void SphSolver::initialize(bool from_reference) {
     // stored accelerations (they were computed from the half-step velocities and densities,
     // which the state no longer holds): the continuation is that of the uninterrupted run.
     query_.assign(p_.size(), 1);
-    list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);
-    list_.partition(p_.species_is_wall());
+    list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);  // fluid partners, then walls
     pad_lists();
     if (on_lists) on_lists();
   } else {
@@ -37,6 +37,7 @@ void SphSolver::initialize(bool from_reference) {
 }
 
 void SphSolver::rebuild(bool sort) {
+  const auto t0 = std::chrono::steady_clock::now();
   if (sort) {
     sph::CellGrid grid(box_, list_.radius() + list_.skin(), p_.positions());
     const auto& order = grid.order();
@@ -51,11 +52,11 @@ void SphSolver::rebuild(bool sort) {
   p_.y0 = p_.y;
   p_.z0 = p_.z;
   query_.assign(p_.size(), 1);
-  list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);
-  list_.partition(p_.species_is_wall());
+  list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);  // fluid partners, then walls
   pad_lists();
   if (on_lists) on_lists();
   ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
+  rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double SphSolver::step() {

@@ -79,6 +79,7 @@ class SphSolver {
   double time = 0;
   long steps = 0;
   long rebuilds = 0;
+  double rebuild_seconds = 0;  // wall time in the list builds (re-sort, lists, hooks) of this process
   double next_dt() const { return dt_; }
   const StepStats& stats() const { return stats_; }
   const SphParams& params() const { return prm_; }

@@ -94,8 +94,8 @@ TEST(Neighbours, VerletListMatchesBruteForcePeriodic) {
 }
 
 // The half lists the solver uses (walls exclusive: a wall lists no wall; a fluid-fluid pair
-// once, under the smaller index; a fluid-wall pair under the fluid) against brute force with the
-// minimum image, on a box only 3 neighbour cells long along a periodic axis (every cell is then
+// once, under the smaller index; a fluid-wall pair under the fluid; fluid partners first, then
+// walls, split(i) between them) against brute force with the minimum image, on a box only 3 neighbour cells long along a periodic axis (every cell is then
 // a neighbour of every other, across the seam and not), with particles on the seam itself.
 TEST(Neighbours, HalfListsWithExclusiveWallsMatchBruteForce) {
   std::mt19937 gen(11);
@@ -128,6 +128,9 @@ TEST(Neighbours, HalfListsWithExclusiveWallsMatchBruteForce) {
       if (dx * dx + dy * dy + dz * dz < rl2) brute.push_back(static_cast<std::uint32_t>(j));
     }
     auto got = std::vector<std::uint32_t>(list.of(i).begin(), list.of(i).end());
+    // partitioned as built: the split(i) fluid partners first, then the walls
+    ASSERT_LE(list.split(i), got.size());
+    for (size_t k = 0; k < got.size(); ++k) ASSERT_EQ(wall[got[k]] != 0, k >= list.split(i)) << "particle " << i;
     std::sort(got.begin(), got.end());
     ASSERT_EQ(got, brute) << "particle " << i;
     for (auto j : got) {

@@ -90,71 +90,119 @@ int CellGrid::cell_of(double x, double y, double z) const {
 void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t> query,
                        std::span<const std::uint8_t> exclusive, bool half) {
   const size_t n = p.size();
-  split_.clear();
   const double rl = radius_ + skin_, rl2 = rl * rl;
   CellGrid grid(box, rl, p);
   const auto& order = grid.order();
   const auto& start = grid.cell_start();
-  // Positions and flags in cell order, so that each cell's candidates are one contiguous run
-  // whose distances are computed in one vectorised pass (with the cells' image shifts in place
-  // of a minimum-image division per pair). Periodic coordinates are brought into the box first
-  // (they are, for a state the solver made; a foreign one must not lose neighbours).
-  std::vector<double> xs(n), ys(n), zs(n);
-  std::vector<std::uint8_t> ex(n, 0);
-#pragma omp parallel for schedule(static)
-  for (size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = order[k];
-    xs[k] = box.wrap_position(0, p.x[j]);
-    ys[k] = box.wrap_position(1, p.y[j]);
-    zs[k] = box.wrap_position(2, p.z[j]);
-    if (!exclusive.empty()) ex[k] = exclusive[j] != 0;
+  const int ncell = grid.num_cells();
+  auto is_excl = [&](std::uint32_t j) { return !exclusive.empty() && exclusive[j] != 0; };
+  // Each cell's particles in cell order, the non-exclusive ones first (from start[c]) and the
+  // exclusive ones after them (from wb[c]), each group in the order of the cell sort; with
+  // their positions, so that a cell's candidates of one group are one contiguous run whose
+  // distances are computed in one vectorised pass (with the cells' image shifts in place of a
+  // minimum-image division per pair). fmax[c]: the largest index among c's non-exclusive
+  // particles (-1: none), so that a half list skips a cell whose partners all precede i.
+  // Periodic coordinates are brought into the box first (they are, for a state the solver
+  // made; a foreign one must not lose neighbours).
+  xs_.resize(n);
+  ys_.resize(n);
+  zs_.resize(n);
+  ord_.resize(n);
+  wb_.resize(static_cast<size_t>(ncell));
+  fmax_.resize(static_cast<size_t>(ncell));
+  double* __restrict xs = xs_.data();
+  double* __restrict ys = ys_.data();
+  double* __restrict zs = zs_.data();
+  std::uint32_t* __restrict ord = ord_.data();
+#pragma omp parallel for schedule(static, 256)
+  for (int c = 0; c < ncell; ++c) {
+    std::uint32_t w = start[c];
+    std::int64_t top = -1;
+    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
+      if (!is_excl(order[k])) {
+        ord[w++] = order[k];
+        top = std::max<std::int64_t>(top, order[k]);
+      }
+    wb_[c] = w;
+    fmax_[c] = top;
+    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
+      if (is_excl(order[k])) ord[w++] = order[k];
+    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
+      const std::uint32_t j = ord[k];
+      xs[k] = box.wrap_position(0, p.x[j]);
+      ys[k] = box.wrap_position(1, p.y[j]);
+      zs[k] = box.wrap_position(2, p.z[j]);
+    }
   }
-  // Per particle, candidates from the 27 cells in a fixed order, each cell's in cell order:
-  // each thread scans a contiguous range of particles into its own buffer, and the buffers are
-  // then copied in thread order. Every list is the same whatever the thread count.
-  auto scan = [&](size_t i, std::vector<std::uint32_t>& buf) {
+  // The run [k0, k1) of one cell against particle i, the kept partners appended to out: those
+  // within the list radius with j >= jmin and j != i.
+  auto pass = [&](double xi, double yi, double zi, double sx, double sy, double sz, std::uint32_t k0,
+                  std::uint32_t k1, std::uint32_t i, std::uint32_t jmin, std::vector<std::uint32_t>& out) {
+    constexpr std::uint32_t kChunk = 64;
+    alignas(64) double d2[kChunk];
+    for (; k0 < k1; k0 += kChunk) {
+      const std::uint32_t m = std::min(kChunk, k1 - k0);
+      const double* __restrict cx = xs + k0;
+      const double* __restrict cy = ys + k0;
+      const double* __restrict cz = zs + k0;
+#pragma omp simd
+      for (std::uint32_t q = 0; q < m; ++q) {
+        const double dx = (xi - cx[q]) - sx, dy = (yi - cy[q]) - sy, dz = (zi - cz[q]) - sz;
+        d2[q] = dx * dx + dy * dy + dz * dz;
+      }
+      // branch-free compaction: every candidate is written, the kept ones advance the end
+      size_t w = out.size();
+      out.resize(w + m);
+      const std::uint32_t* __restrict oj = ord + k0;
+      for (std::uint32_t q = 0; q < m; ++q) {
+        const std::uint32_t j = oj[q];
+        out[w] = j;
+        w += static_cast<size_t>((d2[q] < rl2) & (j >= jmin) & (j != i));
+      }
+      out.resize(w);
+    }
+  };
+  // Per particle, candidates from the 27 cells in a fixed order, each cell's in the order
+  // above; the non-exclusive partners first, then the exclusive ones (for a non-exclusive
+  // particle; an exclusive one lists no exclusive partner). Each thread scans a contiguous
+  // range of particles into its own buffer, and the buffers are then copied in thread order:
+  // every list is the same whatever the thread count.
+  auto scan = [&](size_t i, std::vector<std::uint32_t>& buf, std::vector<std::uint32_t>& tail) {
     const double xi = box.wrap_position(0, p.x[i]), yi = box.wrap_position(1, p.y[i]),
                  zi = box.wrap_position(2, p.z[i]);
     const int c = grid.cell_of(xi, yi, zi);
-    const bool excl = !exclusive.empty() && exclusive[i];
-    constexpr std::uint32_t kChunk = 64;
-    alignas(64) double d2[kChunk];
+    const bool excl = is_excl(static_cast<std::uint32_t>(i));
+    const auto ii = static_cast<std::uint32_t>(i);
+    // half lists: a pair of two non-exclusive particles under the smaller index
+    const std::uint32_t jmin = half && !excl ? ii + 1 : 0;
+    tail.clear();
     grid.for_each_neighbour_cell(c, [&](int nc, double sx, double sy, double sz) {
-      for (std::uint32_t k0 = start[nc]; k0 < start[nc + 1]; k0 += kChunk) {
-        const std::uint32_t m = std::min(kChunk, start[nc + 1] - k0);
-        const double* __restrict cx = xs.data() + k0;
-        const double* __restrict cy = ys.data() + k0;
-        const double* __restrict cz = zs.data() + k0;
-#pragma omp simd
-        for (std::uint32_t q = 0; q < m; ++q) {
-          const double dx = (xi - cx[q]) - sx, dy = (yi - cy[q]) - sy, dz = (zi - cz[q]) - sz;
-          d2[q] = dx * dx + dy * dy + dz * dz;
-        }
-        // branch-free compaction: every candidate is written, the kept ones advance the end
-        size_t w = buf.size();
-        buf.resize(w + m);
-        const std::uint32_t* __restrict oj = order.data() + k0;
-        const std::uint8_t* __restrict ej = ex.data() + k0;
-        for (std::uint32_t q = 0; q < m; ++q) {
-          const std::uint32_t j = oj[q];
-          const bool exj = ej[q] != 0;
-          const bool skip = j == i || (excl && exj) || (half && !excl && j < i && !exj);
-          buf[w] = j;
-          w += static_cast<size_t>((d2[q] < rl2) & !skip);
-        }
-        buf.resize(w);
-      }
+      if (start[nc] < wb_[nc] && fmax_[nc] >= std::int64_t(jmin))
+        pass(xi, yi, zi, sx, sy, sz, start[nc], wb_[nc], ii, jmin, buf);
+      if (!excl) pass(xi, yi, zi, sx, sy, sz, wb_[nc], start[nc + 1], ii, 0, tail);
     });
+    const size_t nf = buf.size();
+    buf.insert(buf.end(), tail.begin(), tail.end());
+    return nf;
   };
   off_.assign(n + 1, 0);
+  split_.assign(n, 0);
+  bufs_.resize(static_cast<size_t>(omp_get_max_threads()));
+  tails_.resize(bufs_.size());
 #pragma omp parallel
   {
     const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
     const size_t lo = n * t / nt, hi = n * (t + 1) / nt;
-    std::vector<std::uint32_t> buf;
+    // the buffers' storage is kept between builds, but each thread works on vectors of its own
+    // stack: the vectors' headers side by side in bufs_ would share a cache line between the
+    // threads, and every push would bounce it (measured: 2 threads slower than 1)
+    std::vector<std::uint32_t> buf, tail;
+    buf.swap(bufs_[t]);
+    tail.swap(tails_[t]);
+    buf.clear();
     for (size_t i = lo; i < hi; ++i) {
       const size_t before = buf.size();
-      if (query[i]) scan(i, buf);
+      if (query[i]) split_[i] = static_cast<std::uint32_t>(scan(i, buf, tail) - before);
       off_[i + 1] = buf.size() - before;  // the count, for now
     }
 #pragma omp barrier
@@ -164,6 +212,8 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
       idx_.resize(off_[n]);
     }
     std::copy(buf.begin(), buf.end(), idx_.begin() + static_cast<std::ptrdiff_t>(off_[lo]));
+    buf.swap(bufs_[t]);
+    tail.swap(tails_[t]);
   }
 }
 

@@ -62,14 +62,17 @@ class VerletList {
   // (walls need only their fluid neighbours).
   // With `half`, a pair of two non-exclusive particles is listed once, under the smaller index
   // (for loops that apply each pair force to both particles).
+  // Each list holds its non-exclusive partners first, then its exclusive ones, each group in
+  // a fixed order (the 27 cells around i in turn, each cell's particles in the order of the
+  // cell sort), whatever the thread count; split(i) is the number of non-exclusive partners.
   void build(const Box& box, Positions p, std::span<const std::uint8_t> query,
              std::span<const std::uint8_t> exclusive = {}, bool half = false);
   std::span<const std::uint32_t> of(size_t i) const {
     return {idx_.data() + off_[i], idx_.data() + off_[i + 1]};
   }
   // Reorders every list so that the j with last[j] == 0 come first (each group keeps its
-  // order); split(i) is then the number of those in list i. Before any partition, split(i)
-  // is the whole list.
+  // order); split(i) is then the number of those in list i. (build() leaves the lists so
+  // partitioned by its `exclusive` flags already.)
   void partition(std::span<const std::uint8_t> last);
   size_t split(size_t i) const { return split_.empty() ? off_[i + 1] - off_[i] : split_[i]; }
   double radius() const { return radius_; }
@@ -81,6 +84,13 @@ class VerletList {
   std::vector<std::uint64_t> off_;
   std::vector<std::uint32_t> idx_;
   std::vector<std::uint32_t> split_;
+  // scratch of build(), kept between builds (their pages stay mapped): the particles in cell
+  // order (non-exclusive first in each cell) with their positions, where each cell's
+  // exclusive ones begin, the largest non-exclusive index per cell, each thread's buffers
+  std::vector<double> xs_, ys_, zs_;
+  std::vector<std::uint32_t> ord_, wb_;
+  std::vector<std::int64_t> fmax_;
+  std::vector<std::vector<std::uint32_t>> bufs_, tails_;
 };
 
 // Largest minimum-image displacement between two position sets.
