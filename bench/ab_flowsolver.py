@@ -90,7 +90,10 @@ def main():
           f"{a.reps} interleaved pairs")
     print(f"{WHO}: A {a.a}: median {med['A']:.3f} s/us, {rate['A']:.3f} M particle-steps/s")
     print(f"{WHO}: B {a.b}: median {med['B']:.3f} s/us, {rate['B']:.3f} M particle-steps/s")
-    print(f"{WHO}: B / A wall per simulated us: {med['B'] / med['A']:.3f}")
+    if med["A"] > 0:
+        print(f"{WHO}: B / A wall per simulated us: {med['B'] / med['A']:.3f}")
+    else:
+        print(f"{WHO}: B / A wall per simulated us: not resolved (A's runs took under 0.01 s; raise --span-us)")
     same, first = identical(os.path.join(a.work, "A", "checkpoint.h5"), os.path.join(a.work, "B", "checkpoint.h5"))
     print(f"{WHO}: final states " + ("identical, bit for bit" if same else f"differ (first: {first})"))
 

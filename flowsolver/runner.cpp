@@ -368,7 +368,7 @@ RunStatus Runner::run() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux
   std::fprintf(stdout,
-               "done: %ld steps, t = %.5f ms, %.1f s wall, %.2f M particle-steps/s (%zu fluid particles), peak memory "
+               "done: %ld steps, t = %.5f ms, %.2f s wall, %.2f M particle-steps/s (%zu fluid particles), peak memory "
                "%.0f MB\n",
                solver_->steps - start_steps, solver_->time / ms, wall,
                fluid * double(solver_->steps - start_steps) / wall / 1e6, fluid, ru.ru_maxrss / 1024.0);

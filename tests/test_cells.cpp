@@ -199,8 +199,10 @@ TEST(Cells, ListPlacementWithPerCellBendingScale) {
   const auto d0 = cells.membrane(0).energies(d), d1 = cells.membrane(1).energies(d);
   EXPECT_GT(std::abs(d0.get("bending") - e0.get("bending")), 0.2 * e0.get("bending"));  // another shape
   EXPECT_NEAR(d1.get("bending") / d0.get("bending"), 10.0, 1e-9);
-  for (const auto& n : d0.names)
-    if (n != "bending") EXPECT_DOUBLE_EQ(d1.get(n), d0.get(n)) << n;
+  for (const auto& n : d0.names) {
+    if (n == "bending") continue;
+    EXPECT_DOUBLE_EQ(d1.get(n), d0.get(n)) << n;
+  }
   EXPECT_NEAR(d1.total - d0.total, 9 * d0.get("bending"), 1e-9 * d1.total);
 }
 
