@@ -146,13 +146,15 @@ void MembraneContact::rebuild(const sph::ParticleSet& p) {
   for (size_t id = 0; id < span.size(); ++id)
     for_cells(span[id], [&](size_t cell) { tris[fill[cell]++] = static_cast<std::uint32_t>(id); });
   // each fluid particle against its cell's triangles (not its own membrane's); per-thread
-  // parts of consecutive particles, concatenated in order
+  // parts, in chunks handed out dynamically (the particles near membranes, which do the work,
+  // sit in a few stretches of the cell-sorted order: a static split left one thread with
+  // most of them), then put in particle order (stable: each particle's own order kept)
   const int nt = omp_get_max_threads();
   std::vector<std::vector<Candidate>> part(static_cast<size_t>(nt));
 #pragma omp parallel num_threads(nt)
   {
-    auto& out = part[static_cast<size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
+    std::vector<Candidate> out;  // on this thread's stack, not beside the others' headers
+#pragma omp for schedule(dynamic, 512) nowait
     for (size_t i = 0; i < n; ++i) {
       if (p.is_wall(i)) continue;
       const V3 xi(p.x0[i], p.y0[i], p.z0[i]);
@@ -176,9 +178,11 @@ void MembraneContact::rebuild(const sph::ParticleSet& p) {
         return a.cell != b.cell ? a.cell < b.cell : a.triangle < b.triangle;
       });
     }
+    part[static_cast<size_t>(omp_get_thread_num())].swap(out);
   }
   cand_.clear();
   for (const auto& v : part) cand_.insert(cand_.end(), v.begin(), v.end());
+  std::stable_sort(cand_.begin(), cand_.end(), [](const Candidate& a, const Candidate& b) { return a.particle < b.particle; });
   group_.clear();
   for (size_t k = 0; k < cand_.size(); ++k)
     if (k == 0 || cand_[k].particle != cand_[k - 1].particle || cand_[k].cell != cand_[k - 1].cell)
