@@ -8,7 +8,10 @@
 # and the same membrane file content, whatever the solver binary's age (a rebuild does not
 # discard hours; the log names both versions); otherwise it starts afresh and says which key
 # or file differs.
-# Each try appends "wall_seconds exit_code" to OUT_DIR/wall_seconds. With
+# Each try appends "wall_seconds exit_code" to OUT_DIR/wall_seconds, also a try stopped by
+# SIGTERM, SIGINT or SIGHUP (a killed job, the end of a session, Ctrl-C): the signal is passed
+# to flowsolver, which writes its checkpoint and exits 130, and the line is written before
+# this script exits with that code (only SIGKILL loses the try's line). With
 # FLOW_RUN_ACCEPT_UNSTABLE=1 a run that went unstable (flowsolver exit 3) counts as finished
 # (a sweep records it as an outcome and goes on); its `done` then holds "unstable".
 set -euo pipefail
@@ -28,7 +31,22 @@ if [[ ! -f $out/done && -f $ck ]]; then
   cont=(--continue "$ck")
 fi
 rm -f "$out/done"
-"$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" "${cont[@]}" || rc=$?
+# flowsolver in the background, so that a signal to this script is handled at once (a
+# foreground child would defer the trap until it ended) and passed on to it
+"$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" "${cont[@]}" &
+child=$!
+trap 'kill -s TERM "$child" 2>/dev/null || true' TERM INT HUP
+while :; do
+  rc=0
+  wait "$child" || rc=$?
+  kill -0 "$child" 2>/dev/null || break  # it has exited (else a trap cut the wait short: wait again)
+done
+# its own status, should it have exited just after a trap cut the wait short (127: the wait
+# above already returned it)
+again=0
+wait "$child" 2>/dev/null || again=$?
+[[ $again -ne 127 ]] && rc=$again
+trap - TERM INT HUP
 echo "$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }') $rc" >> "$out/wall_seconds"
 if [[ $rc -eq 3 && ${FLOW_RUN_ACCEPT_UNSTABLE:-0} == 1 ]]; then
   echo "flow_run: the run in $out went unstable; recorded as its outcome"

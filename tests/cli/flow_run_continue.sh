@@ -4,6 +4,7 @@
 # than the checkpoint (a rebuild, shapegen rerun writing the same file) still continue it, and a
 # longer run.end_time extends it to the state of an uninterrupted run, bit for bit. A changed
 # scene key or a membrane file of other content starts afresh, naming the key or the file.
+# A try stopped by SIGTERM records its wall time and exit code 130.
 # Usage: flow_run_continue.sh <flowsolver> <shapegen> <source dir>
 set -u
 fs=$1 sg=$2 src=$3
@@ -87,6 +88,42 @@ cp "$work/m2/rbc.h5" "$work/m/rbc.h5"
   > "$d.4.log" 2>&1 || fail "changed membrane: exit $?"
 grep -q "starting afresh: the membrane file $work/m/rbc.h5 differs in content" "$d.4.log" && ! grep -q "resumed" "$d.4.log" \
   && echo "ok   a membrane file of other content starts afresh" || { fail "changed membrane:"; head -n 5 "$d.4.log"; }
+
+# a try stopped by SIGTERM to its process group (a killed job, the end of a session) still
+# records its wall time, with flowsolver's exit 130, and the next try continues from its
+# checkpoint and records its own (plasma only: a channel without cells, long enough to stop)
+cat > "$work/long.toml" <<'EOF2'
+[geometry]
+type = "channel"
+[channel]
+length = 6.0
+height = 5.0
+width = 5.0
+plate_velocity = 0.01
+[sph]
+dp = 0.5
+[run]
+end_time = 5.0
+output_interval = 0.002
+checkpoint_interval = 0.001
+vtk = false
+EOF2
+l=$work/long
+setsid "$flow_run" "$fs" "$l" "$work/long.toml" "$work/m/rbc.h5" > "$l.1.log" 2>&1 &
+pg=$!
+for _ in $(seq 1 100); do [[ -f $l/checkpoint.h5 ]] && break; sleep 0.1; done
+sleep 0.5
+kill -TERM -- "-$pg"
+wait "$pg"
+rc=$?
+[[ $rc -eq 130 && $(wc -l < "$l/wall_seconds") -eq 1 && $(awk '{print $2}' "$l/wall_seconds") == 130 && ! -e $l/done ]] \
+  && echo "ok   SIGTERM to the group: exit 130, its wall time recorded ($(cat "$l/wall_seconds"))" \
+  || { fail "SIGTERM to the group: exit $rc, wall_seconds '$(cat "$l/wall_seconds" 2>/dev/null)'"; tail -n 3 "$l.1.log"; }
+t_ms=$(/usr/bin/python3 -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r').attrs['time_us'] / 1000 + 0.002)" "$l/checkpoint.h5")
+"$flow_run" "$fs" "$l" "$work/long.toml" "$work/m/rbc.h5" --set run.end_time="$t_ms" > "$l.2.log" 2>&1 || fail "after SIGTERM: exit $?"
+grep -q "resumed .* at step" "$l.2.log" && [[ $(wc -l < "$l/wall_seconds") -eq 2 && $(cat "$l/done") == finished ]] \
+  && echo "ok   the stopped try continued and recorded its own wall time" \
+  || { fail "after SIGTERM: not continued or not recorded"; cat "$l/wall_seconds"; tail -n 3 "$l.2.log"; }
 
 # --continue without a checkpoint starts afresh; with --resume, or without a scene, it is bad input
 "$fs" "$work/scene.toml" --set cells.membrane_file="$work/m/rbc.h5" --set run.output_dir="$work/new" \
