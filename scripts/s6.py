@@ -105,22 +105,25 @@ def text(v):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
-def scene_background_pressure(out):
-    """sph.background_pressure (Pa) of the run's resolved scene.toml; NaN without one."""
+def scene_numbers(out):
+    """(sph.background_pressure in Pa, run.end_time in ms) of the run's resolved scene.toml,
+    NaN without one; the time cap only draws the plot, so a scene without it gives NaN."""
     if not os.path.exists(os.path.join(out, "scene.toml")):
-        return float("nan")
-    return runs.scene_value(runs.scene(out, "s6"), "sph.background_pressure", out, "s6")
+        return float("nan"), float("nan")
+    sc = runs.scene(out, "s6")
+    t_max = runs.scene_value(sc, "run.end_time", out, "s6") if "end_time" in sc.get("run", {}) else float("nan")
+    return runs.scene_value(sc, "sph.background_pressure", out, "s6"), t_max
 
 
 def read_run(study, p, d):
     """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
     out = run_dir(study, p, d)
     r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
-         "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan")}
+         "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan"), "t_max": float("nan")}
     done = os.path.join(out, "done")
     if not os.path.exists(done):
         return r
-    r["p_b"] = scene_background_pressure(out)
+    r["p_b"], r["t_max"] = scene_numbers(out)
     walls = []
     if os.path.exists(os.path.join(out, "wall_seconds")):
         with open(os.path.join(out, "wall_seconds")) as f:
@@ -337,10 +340,11 @@ def report(study, pressures, tol, preset, fit_b=1.0):
     os.makedirs(study, exist_ok=True)
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa"])
+        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
+                    "t_max_ms"])
         for r in rows:
             w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
-                        r["version"], fnum(r["p_b"], "g")])
+                        r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g")])
     cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
             "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
     with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
@@ -384,16 +388,28 @@ def plot(study, rows, summary, limit, versions, preset):
     import matplotlib.pyplot as plt
     foot = f"flowsolver {versions[0] if len(versions) == 1 else ' / '.join(versions) or '?'}; {preset} preset"
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    top = 0.0
     for k, s in enumerate(summary):
         c = f"C{k}"
         pts = sorted((r["d"], r["t_outlet"]) for r in rows if r["p"] == s["p"] and r["outcome"] == "passed")
         if pts:
             ax.plot([x for x, _ in pts], [y for _, y in pts], "o", color=c, label=f"{fmt(s['p'])} Pa")
+        # the runs not passed, at their time cap (their outlet time is beyond it)
+        capped = sorted((r["d"], r["t_max"]) for r in rows
+                        if r["p"] == s["p"] and r["outcome"] in NOT_PASSED and not math.isnan(r["t_max"]))
+        if capped:
+            ax.plot([x for x, _ in capped], [y for _, y in capped], "^", color=c, mfc="none",
+                    label=f"{fmt(s['p'])} Pa: not passed, at T_max")
+            top = max(top, max(y for _, y in capped))
+        if pts:
+            top = max(top, max(y for _, y in pts))
         fit = s["fit"]
         if fit:
             x = np.linspace(fit["d_star"] + 0.02 * (9 - fit["d_star"]), max(x for x, _ in pts), 200)
             ax.plot(x, divergent(x, fit["t_inf"], fit["a"], fit["d_star"], fit["b"]), "-", color=c, lw=1)
             ax.axvline(fit["d_star"], color=c, ls=":", lw=1)
+    if top > 0:
+        ax.set_ylim(0, 2.0 * top)  # the fitted curves diverge: show the runs' range
     finish(plt, fig, ax, limit, "outlet time of the 1st RBC (ms)",
            "S6: outlet time against stenosis diameter (dotted: fitted d*)", foot, os.path.join(study, "s6_times.png"))
 

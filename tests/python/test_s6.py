@@ -82,7 +82,7 @@ class Bisection(unittest.TestCase):
         self.assertEqual(s6.bracket({8.4: True, 4.4: False, 3.6: True, 2.8: False}), (2.8, 3.6))
 
 
-def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False):
+def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_time=None):
     import h5py
     out = s6.run_dir(study, p, d)
     os.makedirs(out)
@@ -98,6 +98,8 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False):
         ev["t_outlet"] = np.array([t_outlet, -1.0])
     with open(os.path.join(out, "scene.toml"), "w") as f:  # as flowsolver resolves it (a part)
         f.write(f"[drive]\ninlet_pressure = {float(p)}\n\n[sph]\nbackground_pressure = {float(p)}\ndp = 0.5\n")
+        if end_time is not None:
+            f.write(f"\n[run]\nend_time = {end_time}\n")
 
 
 class Report(unittest.TestCase):
@@ -106,7 +108,7 @@ class Report(unittest.TestCase):
             for d in GRID[:6]:
                 write_run(study, 1000, d, "passed", float(s6.divergent(d, 0.5, 0.6, 3.8, 1.0)))
             write_run(study, 1000, 3.6, "blocked", -1)
-            write_run(study, 1000, 2.8, "not passed by T_max", -1)
+            write_run(study, 1000, 2.8, "not passed by T_max", -1, end_time=2.4)
             write_run(study, 500, 8.4, "passed", 1.4)
             write_run(study, 500, 2.8, "blocked", -1, unstable=True)
             os.makedirs(s6.run_dir(study, 500, 5.2))  # started, not finished
@@ -135,6 +137,10 @@ class Report(unittest.TestCase):
                 pb = {(r["p_in_Pa"], r["d_c_um"]): r["background_pressure_Pa"] for r in csv.DictReader(f)}
             self.assertEqual(pb[("1000", "8.4")], "1000")
             self.assertEqual(pb[("500", "5.2")], "")  # not finished: no scene read
+            with open(os.path.join(study, "times.csv")) as f:
+                cap = {(r["p_in_Pa"], r["d_c_um"]): r["t_max_ms"] for r in csv.DictReader(f)}
+            self.assertEqual(cap[("1000", "2.8")], "2.4")  # the run's time cap, read from its scene
+            self.assertEqual(cap[("1000", "3.6")], "")     # a scene without run.end_time: none
 
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
