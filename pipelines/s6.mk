@@ -26,8 +26,12 @@ S6_PB        ?=
 S6_SET       ?=
 LAUNCHER     ?= local
 RUN_THREADS  ?= 2
-# pressures bisected at once (each one run at a time): 1 on the local shell, all under Slurm
+# pressures bisected at once: 1 on the local shell, all under Slurm
 S6_JOBS      ?= $(if $(filter slurm,$(LAUNCHER)),$(words $(S6_PRESSURES)),1)
+# bisection levels per wave: each wave runs the 2^L - 1 midpoints of the next L levels at once
+# (1: one run at a time; 3 on a cluster: the grid's 0.8 um bracket to 0.1 um in one wave of
+# up to 7 runs instead of three waves of one, for about 7/3 the bisection's run time)
+S6_BISECT_LEVELS ?= 1
 export LAUNCHER RUN_THREADS SLURM_PARTITION SLURM_ACCOUNT SLURM_TIME SLURM_MEM SLURM_EXTRA SLURM_POLL
 
 S6PY := $(PYTHON) $(ROOT)/scripts/s6.py
@@ -37,7 +41,7 @@ define s6_preset
 S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(CURDIR)/configs/s6_$(1).toml --membrane $(2) \
   --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
 $(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE
-	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS))
+	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS))
 	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B)
 endef
 # $(1): preset, $(2): membrane file, $(3): p_in, $(4): d_c

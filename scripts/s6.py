@@ -189,23 +189,59 @@ def bracket(results):
     return lo, hi
 
 
-def bisect(results, run, tol, resolution=0.01):
-    """Bisect d_c in place: results {d: passed?} from the runs so far, run(d) -> passed?.
-    Stops when hi - lo <= tol (or the midpoint rounds onto an end). Returns (lo, hi, new runs)."""
+def midpoint(lo, hi, tol, resolution=0.01):
+    """The bisection's next diameter in (lo, hi), rounded to `resolution`; None where the
+    interval is within tol or the midpoint rounds onto an end."""
+    if lo is None or hi is None or hi - lo <= tol + 1e-9:
+        return None
+    mid = round(0.5 * (lo + hi) / resolution) * resolution
+    return None if mid <= lo + 1e-9 or mid >= hi - 1e-9 else mid
+
+
+def tree_points(lo, hi, tol, levels, resolution=0.01):
+    """The midpoints of the next `levels` levels of bisection from (lo, hi): the one the next
+    step needs, the two the step after might need, ... (2^levels - 1 at most)."""
+    pts, frontier = [], [(lo, hi)]
+    for _ in range(levels):
+        nxt = []
+        for l, h in frontier:
+            mid = midpoint(l, h, tol, resolution)
+            if mid is not None:
+                pts.append(mid)
+                nxt += [(l, mid), (mid, h)]
+        frontier = nxt
+    return pts
+
+
+def bisect_waves(results, run_many, tol, levels=1, resolution=0.01):
+    """Bisect d_c in place: results {d: passed?} from the runs so far. Each wave runs, at once,
+    every midpoint of the next `levels` levels that has no result yet (run_many(ds) -> {d:
+    passed? or None}); levels = 1 is the plain one-run-at-a-time bisection. The bracket after
+    each wave is that of all results: where the runs are monotone in d_c it is the plain
+    bisection's, reached in ceil(steps / levels) waves; where a midpoint's run is undecided
+    (unstable or failed) a decided deeper point may still bracket the threshold. Stops when
+    hi - lo <= tol, the midpoint rounds onto an end, or the midpoint's run is undecided. Returns (lo, hi, new decided runs)."""
     steps = 0
+    undecided = set()
     while True:
         lo, hi = bracket(results)
-        if lo is None or hi is None or hi - lo <= tol + 1e-9:
+        mid = midpoint(lo, hi, tol, resolution)
+        if mid is None or mid in undecided:
             return lo, hi, steps
-        mid = round(0.5 * (lo + hi) / resolution) * resolution
-        if mid <= lo + 1e-9 or mid >= hi - 1e-9:
+        todo = [d for d in tree_points(lo, hi, tol, max(1, levels), resolution) if d not in results and d not in undecided]
+        if not todo:  # cannot happen (the midpoint has no result), kept as a guard against a loop
             return lo, hi, steps
-        if mid not in results:
-            ok = run(mid)
-            if ok is None:  # unstable or failed: cannot decide this point
-                return lo, hi, steps
-            results[mid] = ok
-            steps += 1
+        for d, ok in run_many(todo).items():
+            if ok is None:
+                undecided.add(d)
+            else:
+                results[d] = ok
+                steps += 1
+
+
+def bisect(results, run, tol, resolution=0.01):
+    """The plain bisection: one run per step, run(d) -> passed? (None: undecided)."""
+    return bisect_waves(results, lambda ds: {d: run(d) for d in ds}, tol, 1, resolution)
 
 
 def expected_steps(lo, hi, tol):
@@ -233,7 +269,14 @@ def bisect_pressure(a, p):
             return None
         return decided(read_run(a.study, p, d))
 
-    lo, hi, steps = bisect(results, run, a.tol)
+    def run_many(ds):
+        if len(ds) > 1:
+            print(f"s6: p_in {fmt(p)} Pa: {len(ds)} bisection runs at once (d_c {', '.join(fmt(d) for d in ds)} um)",
+                  flush=True)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=len(ds)) as ex:
+            return dict(zip(ds, ex.map(run, ds)))
+
+    lo, hi, steps = bisect_waves(results, run_many, a.tol, a.levels)
     print(f"s6: p_in {fmt(p)} Pa: bracket ({lo}, {hi}) um after {steps} bisection runs", flush=True)
     return steps
 
@@ -472,6 +515,9 @@ def main(argv):
     b.add_argument("--pressures", required=True)
     b.add_argument("--tol", type=float, default=0.1)
     b.add_argument("--jobs", type=int, default=1, help="pressures bisected at once")
+    b.add_argument("--levels", type=int, default=1,
+                   help="bisection levels per wave: each wave runs the 2^levels - 1 midpoints of the next "
+                        "levels at once (1: one run at a time)")
     rep = sub.add_parser("report")
     rep.add_argument("--study", required=True)
     rep.add_argument("--pressures", required=True)
@@ -484,6 +530,8 @@ def main(argv):
     if a.cmd == "bisect":
         if not (a.tol > 0):
             raise SystemExit(f"s6: S6_TOL must be positive, got {a.tol}")
+        if not 1 <= a.levels <= 4:
+            raise SystemExit(f"s6: S6_BISECT_LEVELS must be 1 to 4 (up to 15 runs per wave), got {a.levels}")
         ps = numbers(a.pressures, "S6_PRESSURES")
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
             list(ex.map(lambda p: bisect_pressure(a, p), ps))

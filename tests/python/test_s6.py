@@ -65,6 +65,45 @@ class Bisection(unittest.TestCase):
             self.assertEqual(steps, len(calls))
             self.assertEqual(steps, s6.expected_steps(lo0, hi0, 0.1), (threshold, calls))
 
+    def test_waves_give_the_same_bracket_in_fewer_waves(self):
+        # levels 2 and 3: each wave runs the next levels' midpoints at once; the bracket is the
+        # one-at-a-time bisection's, reached in ceil(steps / levels) waves
+        for threshold in (4.63, 3.01, 7.99, 5.2001, 3.95):
+            seq = {d: d > threshold for d in GRID}
+            lo1, hi1, n1 = s6.bisect(seq, lambda d: d > threshold, 0.1)
+            for levels in (2, 3):
+                waves = []
+
+                def run_many(ds):
+                    waves.append(list(ds))
+                    return {d: d > threshold for d in ds}
+
+                results = {d: d > threshold for d in GRID}
+                lo, hi, n = s6.bisect_waves(results, run_many, 0.1, levels)
+                self.assertEqual((round(lo, 6), round(hi, 6)), (round(lo1, 6), round(hi1, 6)), (threshold, levels))
+                self.assertEqual(len(waves), math.ceil(n1 / levels), (threshold, levels, waves))
+                self.assertTrue(all(len(w) <= 2 ** levels - 1 for w in waves))
+                self.assertEqual(n, sum(len(w) for w in waves))
+                self.assertGreaterEqual(n, n1)  # the price: runs off the path
+
+    def test_undecided_point_in_a_wave(self):
+        # an undecided run off the final path does not stop the bisection; on it, it does
+        results = {3.6: False, 4.4: True}
+        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 4.2) < 1e-9 else d > 3.95) for d in ds},
+                                    0.1, 2)
+        self.assertEqual((round(lo, 6), round(hi, 6)), (3.9, 4.0))  # 4.0 passed, 4.2 undecided (off the path), 3.8 and 3.9 not
+        results = {3.6: False, 4.4: True}
+        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 3.8) < 1e-9 else d > 3.95) for d in ds},
+                                    0.1, 2)
+        self.assertEqual((round(lo, 6), round(hi, 6)), (3.6, 4.0))  # 3.8 undecided on the path: stop there
+        results = {3.6: False, 4.4: True}
+        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 4.0) < 1e-9 else False) for d in ds}, 0.1, 2)
+        # the first midpoint undecided, but 4.2 not passed brackets the threshold without it
+        self.assertEqual((round(lo, 6), round(hi, 6)), (4.3, 4.4))
+        results = {3.6: False, 4.4: True}
+        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: None for d in ds}, 0.1, 2)
+        self.assertEqual((lo, hi, n), (3.6, 4.4, 0))  # nothing decided: stop where it began
+
     def test_all_passed_or_all_blocked(self):
         for passing, want in ((True, (None, 2.8)), (False, (8.4, None))):
             results = {d: passing for d in GRID}
