@@ -217,28 +217,6 @@ void VerletList::build(const Box& box, Positions p, std::span<const std::uint8_t
   }
 }
 
-void VerletList::partition(std::span<const std::uint8_t> last) {
-  const size_t n = off_.size() - 1;
-  split_.assign(n, 0);
-#pragma omp parallel
-  {
-    std::vector<std::uint32_t> tail;  // the "last" entries of one list, in order
-#pragma omp for schedule(dynamic, 256)
-    for (size_t i = 0; i < n; ++i) {
-      std::uint32_t* b = idx_.data() + off_[i];
-      const size_t len = off_[i + 1] - off_[i];
-      tail.clear();
-      size_t w = 0;
-      for (size_t k = 0; k < len; ++k) {
-        if (last[b[k]]) tail.push_back(b[k]);
-        else b[w++] = b[k];
-      }
-      std::copy(tail.begin(), tail.end(), b + w);
-      split_[i] = static_cast<std::uint32_t>(w);
-    }
-  }
-}
-
 double max_displacement(const Box& box, Positions a, Positions b) {
   double m2 = 0;
 #pragma omp parallel for reduction(max : m2)

@@ -70,11 +70,7 @@ class VerletList {
   std::span<const std::uint32_t> of(size_t i) const {
     return {idx_.data() + off_[i], idx_.data() + off_[i + 1]};
   }
-  // Reorders every list so that the j with last[j] == 0 come first (each group keeps its
-  // order); split(i) is then the number of those in list i. (build() leaves the lists so
-  // partitioned by its `exclusive` flags already.)
-  void partition(std::span<const std::uint8_t> last);
-  size_t split(size_t i) const { return split_.empty() ? off_[i + 1] - off_[i] : split_[i]; }
+  size_t split(size_t i) const { return split_[i]; }
   double radius() const { return radius_; }
   double skin() const { return skin_; }
   size_t pairs() const { return idx_.size(); }
