@@ -20,6 +20,9 @@ ab="$src/bench/ab_flowsolver.py"
 grep -q "rep 2 B: " "$work/ab.log" || fail "no interleaved runs"
 grep -q "B / A wall per simulated us: " "$work/ab.log" || fail "no ratio"
 grep -q "final states identical, bit for bit" "$work/ab.log" || fail "the same binary's final states differ"
+# the comparison can fail: the starting checkpoint and a final state 0.5 us later differ
+/usr/bin/python3 -c "import sys; sys.path.insert(0, '$src/bench'); import ab_flowsolver as m; same, first = m.identical('$work/run/checkpoint.h5', '$work/ab/A/checkpoint.h5'); sys.exit(1 if same else 0)" \
+  || fail "two different states were reported identical"
 /usr/bin/python3 "$ab" --a "$work/none" --b "$fs" --checkpoint "$work/run/checkpoint.h5" > "$work/bad1.log" 2>&1 && fail "a missing binary was accepted"
 grep -q "$work/none: not an executable" "$work/bad1.log" || fail "missing binary message: $(cat "$work/bad1.log")"
 /usr/bin/python3 "$ab" --a "$fs" --b "$fs" --checkpoint "$work/run.log" > "$work/bad2.log" 2>&1 && fail "a non-checkpoint was accepted"
