@@ -24,6 +24,9 @@ S6_BISECT    ?= 1
 S6_PB        ?=
 # further flowsolver keys for every run, e.g. S6_SET="run.vtk=false"
 S6_SET       ?=
+# an earlier report's times.csv (e.g. docs/s6-quick/times.csv): its rows count for the runs whose
+# directories are not in this study (raw outputs gone); the report marks them (source column)
+S6_PREVIOUS  ?=
 LAUNCHER     ?= local
 RUN_THREADS  ?= 2
 # pressures bisected at once: 1 on the local shell, all under Slurm
@@ -41,8 +44,8 @@ define s6_preset
 S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(CURDIR)/configs/s6_$(1).toml --membrane $(2) \
   --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
 $(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE
-	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS))
-	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B)
+	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS))))
+	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
 endef
 # $(1): preset, $(2): membrane file, $(3): p_in, $(4): d_c
 define s6_run

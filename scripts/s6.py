@@ -28,6 +28,7 @@ import runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 NOT_PASSED = ("blocked", "not passed by T_max")
+HERE_RUN = "run directory"  # times.csv's source of a row read from this study's run directory
 
 
 def fmt(x):
@@ -119,7 +120,8 @@ def read_run(study, p, d):
     """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
     out = run_dir(study, p, d)
     r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
-         "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan"), "t_max": float("nan")}
+         "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan"), "t_max": float("nan"),
+         "source": ""}
     done = os.path.join(out, "done")
     if not os.path.exists(done):
         return r
@@ -159,8 +161,10 @@ def read_run(study, p, d):
     return r
 
 
-def runs_at(study, p):
-    """Every run directory at pressure p, by diameter."""
+def runs_at(study, p, previous=None):
+    """Every run directory at pressure p, by diameter; with `previous` (read_previous), also the
+    earlier report's rows at p whose run directory here has not finished (a study directory
+    whose raw outputs are gone: a wiped scratch disk, another machine)."""
     base = os.path.join(study, f"p_{fmt(p)}")
     ds = []
     if os.path.isdir(base):
@@ -170,7 +174,81 @@ def runs_at(study, p):
                     ds.append(float(name[2:]))
                 except ValueError:
                     pass
-    return [read_run(study, p, d) for d in sorted(ds)]
+    here = {d: read_run(study, p, d) for d in ds}
+    for r in (previous or {}).get(float(fmt(p)), []):
+        if r["d"] not in here or here[r["d"]]["outcome"] == "missing":
+            here[r["d"]] = r
+    return [here[d] for d in sorted(here)]
+
+
+PREVIOUS_COLUMNS = ["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
+                    "t_max_ms"]
+OUTCOMES = ("passed",) + NOT_PASSED + ("unstable", "missing")
+
+
+def read_previous(path):
+    """The rows of an earlier report's times.csv, {p_in: [run rows]}, for the runs whose
+    directories are not here (s6.py report/bisect --previous). The file is untrusted: a wrong
+    header, a number that does not parse, an unknown outcome or a passed run without an outlet
+    time is an error naming the file, the line and the column. Rows marked missing are left out.
+    Each row keeps where it came from (`source`: the file, or the source the file recorded)."""
+    def bad(line, col, want, got):
+        raise SystemExit(f"s6: {path} line {line}: column {col}: expected {want}, got '{got}'")
+
+    try:
+        with open(path, newline="") as f:
+            table = list(csv.reader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise SystemExit(f"s6: {path}: cannot read the earlier report ({e})")
+    if not table or table[0][:len(PREVIOUS_COLUMNS)] != PREVIOUS_COLUMNS:
+        raise SystemExit(f"s6: {path} line 1: expected the times.csv header "
+                         f"{','.join(PREVIOUS_COLUMNS)}[,source], got '{','.join(table[0]) if table else ''}'")
+    header = table[0]
+    root = os.path.dirname(HERE)  # a file in the repository (docs/s6-*/times.csv) is named from its root
+    shown = os.path.relpath(os.path.abspath(path), root)
+    if shown.startswith(".."):
+        shown = os.path.abspath(path)
+    out = {}
+    for n, fields in enumerate(table[1:], start=2):
+        if not fields:
+            continue
+        if len(fields) != len(header):
+            raise SystemExit(f"s6: {path} line {n}: expected {len(header)} columns, got {len(fields)}")
+        row = dict(zip(header, fields))
+
+        def num(col, required):
+            v = row[col].strip()
+            if not v and not required:
+                return float("nan")
+            try:
+                x = float(v)
+            except ValueError:
+                x = float("nan")
+            if not math.isfinite(x) or x < 0 or (required and x == 0):
+                bad(n, col, "a finite positive number" if required else "empty or a finite number >= 0", v)
+            return x
+
+        outcome = row["outcome"].strip()
+        if outcome not in OUTCOMES:
+            bad(n, "outcome", " or ".join(OUTCOMES), outcome)
+        if outcome == "missing":
+            continue
+        r = {"p": num("p_in_Pa", True), "d": num("d_c_um", True), "outcome": outcome,
+             "t_outlet": num("t_outlet_ms", outcome == "passed"), "wall_s": num("wall_s", False),
+             "version": row["version"].strip(), "limit": float("nan"), "p_b": num("background_pressure_Pa", False),
+             "t_max": num("t_max_ms", False), "source": row.get("source", "").strip()}
+        if r["source"] in ("", HERE_RUN):
+            r["source"] = shown
+
+        r["dir"] = r["source"]
+        if outcome != "passed":
+            r["t_outlet"] = float("nan")
+        key = float(fmt(r["p"]))
+        if any(q["d"] == r["d"] for q in out.get(key, [])):
+            raise SystemExit(f"s6: {path} line {n}: a second row for p_in {fmt(r['p'])} Pa, d_c {fmt(r['d'])} um")
+        r["p"], r["d"] = key, float(fmt(r["d"]))
+        out.setdefault(key, []).append(r)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -257,9 +335,9 @@ def decided(r):
     return None
 
 
-def bisect_pressure(a, p):
+def bisect_pressure(a, p, previous=None):
     results = {}
-    for r in runs_at(a.study, p):
+    for r in runs_at(a.study, p, previous):
         ok = decided(r)
         if ok is not None:
             results[r["d"]] = ok
@@ -352,10 +430,10 @@ def fnum(x, spec=".3f"):
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
 
-def report(study, pressures, tol, preset, fit_b=1.0):
+def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
     rows, summary = [], []
     for p in pressures:
-        runs = runs_at(study, p)
+        runs = runs_at(study, p, previous)
         rows += runs
         passed = [r for r in runs if r["outcome"] == "passed"]
         results = {r["d"]: decided(r) for r in runs if decided(r) is not None}
@@ -384,10 +462,10 @@ def report(study, pressures, tol, preset, fit_b=1.0):
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
-                    "t_max_ms"])
+                    "t_max_ms", "source"])
         for r in rows:
             w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
-                        r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g")])
+                        r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g"), r["source"] or HERE_RUN])
     cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
             "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
     with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
@@ -420,6 +498,11 @@ def report(study, pressures, tol, preset, fit_b=1.0):
         if pbs:
             f.write(". Background pressure (sph.background_pressure): " +
                     ", ".join(f"{fmt(pb)} Pa at {fmt(p)} Pa" for p, pb in pbs))
+        carried = [r for r in rows if r["source"]]
+        if carried:
+            f.write(f". {len(carried)} of the {len(rows)} rows are an earlier report's "
+                    f"({', '.join(sorted({r['source'] for r in carried}))}: their run directories are not in this "
+                    "study; times.csv's source column says which)")
         f.write(f". Every run: times.csv. Total wall time {sum(s['wall'] for s in summary) / 3600:.2f} h.\n")
     plot(study, rows, summary, limit, versions, preset)
     print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")
@@ -524,6 +607,9 @@ def main(argv):
     rep.add_argument("--tol", type=float, default=0.1)
     rep.add_argument("--preset", default="")
     rep.add_argument("--fit-b", default="1", help="the fit's exponent b, or 'free'")
+    for sp in (b, rep):
+        sp.add_argument("--previous", default="",
+                        help="an earlier report's times.csv: its rows count for the runs whose directories are not here")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         return 0 if run_one(a, a.pressure, a.diameter) else 1
@@ -533,8 +619,9 @@ def main(argv):
         if not 1 <= a.levels <= 4:
             raise SystemExit(f"s6: S6_BISECT_LEVELS must be 1 to 4 (up to 15 runs per wave), got {a.levels}")
         ps = numbers(a.pressures, "S6_PRESSURES")
+        previous = read_previous(a.previous) if a.previous else None
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
-            list(ex.map(lambda p: bisect_pressure(a, p), ps))
+            list(ex.map(lambda p: bisect_pressure(a, p, previous), ps))
         return 0
     if a.fit_b == "free":
         fit_b = None
@@ -545,7 +632,8 @@ def main(argv):
             fit_b = -1.0
         if not (fit_b > 0) or math.isinf(fit_b):
             raise SystemExit(f"s6: S6_FIT_B must be a positive number or 'free', got '{a.fit_b}'")
-    report(a.study, numbers(a.pressures, "S6_PRESSURES"), a.tol, a.preset, fit_b)
+    report(a.study, numbers(a.pressures, "S6_PRESSURES"), a.tol, a.preset, fit_b,
+           read_previous(a.previous) if a.previous else None)
     return 0
 
 

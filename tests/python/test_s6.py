@@ -181,6 +181,88 @@ class Report(unittest.TestCase):
             self.assertEqual(cap[("1000", "2.8")], "2.4")  # the run's time cap, read from its scene
             self.assertEqual(cap[("1000", "3.6")], "")     # a scene without run.end_time: none
 
+    def test_rows_of_an_earlier_report_count_where_their_runs_are_gone(self):
+        import csv
+        with tempfile.TemporaryDirectory() as tmp:
+            first, second = os.path.join(tmp, "first"), os.path.join(tmp, "second")
+            for d in GRID[:6]:
+                write_run(first, 1000, d, "passed", float(s6.divergent(d, 0.5, 0.6, 3.8, 1.0)))
+            write_run(first, 1000, 3.6, "not passed by T_max", -1, end_time=2.4)
+            write_run(first, 1000, 2.8, "blocked", -1, unstable=True)
+            os.makedirs(s6.run_dir(first, 1000, 4.0))  # started there, not finished
+            s6.report(first, [1000], 0.1, "test")
+            earlier = os.path.join(first, "times.csv")
+            # the raw outputs are gone; a new study has only the bisection's run at 4.0 and a
+            # re-run of 5.2 (which replaces the earlier row)
+            write_run(second, 1000, 4.0, "passed", 2.05, wall=100)
+            write_run(second, 1000, 5.2, "passed", 1.5, wall=50)
+            prev = s6.read_previous(earlier)
+            self.assertEqual(sorted(r["d"] for r in prev[1000.0]), [2.8, 3.6, 4.4, 5.2, 6.0, 6.8, 7.6, 8.4])
+            self.assertEqual(s6.bracket({r["d"]: s6.decided(r) for r in s6.runs_at(second, 1000, prev)
+                                         if s6.decided(r) is not None}), (3.6, 4.0))
+            # the bisection starts from the earlier bracket: its next run is 3.8
+            asked = []
+
+            def run_many(ds):
+                asked.extend(ds)
+                return {d: d >= 3.75 for d in ds}
+            results = {r["d"]: s6.decided(r) for r in s6.runs_at(second, 1000, prev) if s6.decided(r) is not None}
+            lo, hi, steps = s6.bisect_waves(results, run_many, 0.1)
+            self.assertEqual((round(lo, 6), round(hi, 6), steps), (3.7, 3.8, 2))
+            self.assertEqual([round(d, 6) for d in asked], [3.8, 3.7])
+            s6.report(second, [1000], 0.1, "test", previous=prev)
+            with open(os.path.join(second, "times.csv")) as f:
+                rows = {r["d_c_um"]: r for r in csv.DictReader(f)}
+            self.assertEqual(rows["4"]["source"], "run directory")
+            self.assertEqual(rows["5.2"]["t_outlet_ms"], "1.5")  # this study's run wins
+            self.assertEqual(rows["5.2"]["source"], "run directory")
+            self.assertEqual(rows["6"]["source"], os.path.abspath(earlier))
+            self.assertEqual(rows["3.6"]["outcome"], "not passed by T_max")
+            self.assertEqual(rows["3.6"]["t_max_ms"], "2.4")
+            self.assertEqual(rows["2.8"]["outcome"], "unstable")
+            self.assertEqual(rows["8.4"]["version"], "test-1")
+            with open(os.path.join(second, "critical_diameter.csv")) as f:
+                summary = next(csv.DictReader(f))
+            self.assertEqual((summary["bracket_lo_um"], summary["bracket_hi_um"]), ("3.6", "4"))
+            self.assertEqual(summary["runs"], "9")
+            self.assertEqual(summary["wall_s"], str(7 * 25 + 2 * 100 + 2 * 50)  # 7 earlier rows x 25 s + the two runs here)
+            md = open(os.path.join(second, "critical_diameter.md")).read()
+            self.assertIn("7 of the 9 rows are an earlier report's", md)
+            # a report of the second study can itself be carried on: the rows keep their origin
+            again = s6.read_previous(os.path.join(second, "times.csv"))
+            src = {r["d"]: r["source"] for r in again[1000.0]}
+            self.assertEqual(src[6.0], os.path.abspath(earlier))
+            self.assertEqual(src[4.0], os.path.abspath(os.path.join(second, "times.csv")))
+
+    def test_a_bad_earlier_report_is_refused_with_file_line_and_column(self):
+        header = ",".join(s6.PREVIOUS_COLUMNS)
+        good = "1000,4,passed,2.04639,7947.0,v,1000,2.4"
+        cases = {
+            "p_in,d_c\n1000,4\n": "line 1",
+            f"{header}\n1000,4,passed,,7947.0,v,1000,2.4\n": "line 2: column t_outlet_ms",
+            f"{header}\n{good}\n1000,abc,passed,1,1,v,1000,2.4\n": "line 3: column d_c_um",
+            f"{header}\n1000,4,stuck,1,1,v,1000,2.4\n": "line 2: column outcome",
+            f"{header}\n1000,4,passed,nan,1,v,1000,2.4\n": "line 2: column t_outlet_ms",
+            f"{header}\n1000,4,passed,1,-3,v,1000,2.4\n": "line 2: column wall_s",
+            f"{header}\n1000,4,passed,1\n": "line 2: expected 8 columns",
+            f"{header}\n{good}\n{good}\n": "line 3: a second row",
+        }
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "times.csv")
+            for text, want in cases.items():
+                with open(path, "w") as f:
+                    f.write(text)
+                with self.assertRaises(SystemExit) as e:
+                    s6.read_previous(path)
+                self.assertIn(path, str(e.exception))
+                self.assertIn(want, str(e.exception), text)
+            with open(path, "w") as f:
+                f.write(f"{header}\n{good}\n1000,3.8,missing,,,,,\n")
+            self.assertEqual([r["d"] for r in s6.read_previous(path)[1000.0]], [4.0])  # missing rows left out
+            with self.assertRaises(SystemExit) as e:
+                s6.read_previous(os.path.join(tmp, "absent.csv"))
+            self.assertIn("absent.csv", str(e.exception))
+
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
             s6.numbers("1000 abc", "S6_PRESSURES")
