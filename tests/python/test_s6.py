@@ -225,7 +225,7 @@ class Report(unittest.TestCase):
                 summary = next(csv.DictReader(f))
             self.assertEqual((summary["bracket_lo_um"], summary["bracket_hi_um"]), ("3.6", "4"))
             self.assertEqual(summary["runs"], "9")
-            self.assertEqual(summary["wall_s"], str(7 * 25 + 2 * 100 + 2 * 50)  # 7 earlier rows x 25 s + the two runs here)
+            self.assertEqual(summary["wall_s"], str(7 * 25 + 2 * 100 + 2 * 50))  # 7 earlier rows x 25 s + the two runs here
             md = open(os.path.join(second, "critical_diameter.md")).read()
             self.assertIn("7 of the 9 rows are an earlier report's", md)
             # a report of the second study can itself be carried on: the rows keep their origin
