@@ -39,11 +39,12 @@ export LAUNCHER RUN_THREADS SLURM_PARTITION SLURM_ACCOUNT SLURM_TIME SLURM_MEM S
 
 S6PY := $(PYTHON) $(ROOT)/scripts/s6.py
 
-# $(1): preset (quick | paper | smoke), $(2): membrane file
+# $(1): preset (quick | paper | smoke), $(2): membrane file (the bisection's runs need it even
+# when S6_DIAMETERS is empty, e.g. a bisection from S6_PREVIOUS alone)
 define s6_preset
 S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(CURDIR)/configs/s6_$(1).toml --membrane $(2) \
   --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
-$(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE
+$(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE $(if $(filter 1,$(S6_BISECT)),| $(2) $(FLOWSOLVER))
 	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS))))
 	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
 endef

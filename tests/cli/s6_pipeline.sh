@@ -11,6 +11,16 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 args=(-C "$src/pipelines" s6-smoke BUILD="$build" RESULTS="$work" S6_PRESSURES=350 S6_DIAMETERS="8.4 2.8"
       S6_TMAX=0.11 S6_TOL=10 S6_R=2 RUN_THREADS=2)
+# A bisection from an earlier report alone (no grid diameters) in a fresh results folder must
+# make the rest shape before it runs (make -n: the plan only, in order).
+printf 'p_in_Pa,d_c_um,outcome,t_outlet_ms,wall_s,version,background_pressure_Pa,t_max_ms\n350,8.4,passed,0.2,1,v,350,0.11\n350,2.8,not passed by T_max,,1,v,350,0.11\n' > "$work/previous.csv"
+plan=$(make -n -C "$src/pipelines" s6-smoke BUILD="$build" RESULTS="$work/fresh" S6_PRESSURES=350 S6_DIAMETERS= \
+       S6_PREVIOUS="$work/previous.csv" 2>&1) || { echo "$plan" | tail -n 20; exit 1; }
+shape_line=$(echo "$plan" | grep -n "shapegen .*s0_quick.toml" | head -n 1 | cut -d: -f1)
+bisect_line=$(echo "$plan" | grep -n "s6.py bisect" | head -n 1 | cut -d: -f1)
+[[ -n $shape_line && -n $bisect_line && $shape_line -lt $bisect_line ]] \
+  || { echo "FAIL: the bisection from S6_PREVIOUS does not make the rest shape first"; echo "$plan" | tail -n 20; exit 1; }
+echo "ok: a bisection from S6_PREVIOUS alone makes the rest shape first"
 make "${args[@]}" > "$work/make.log" 2>&1 || { tail -n 40 "$work/make.log"; exit 1; }
 study=$work/s6-smoke
 for f in times.csv critical_diameter.csv critical_diameter.md s6_times.png s6_map.png; do
