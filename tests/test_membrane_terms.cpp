@@ -280,8 +280,12 @@ TEST(Measures, RearDepthTellsAParachuteFromABullet) {
     const double d = rear_depth(m.topo, shape(f * R, 1), flow);
     EXPECT_NEAR(d, continuum(f * R), 0.25) << "beta = " << f << " R";
     EXPECT_GT(d, last) << "beta = " << f << " R";
-    if (f <= 0.5) EXPECT_LT(d, 0) << "beta = " << f << " R";
-    if (f >= 0.75) EXPECT_GT(d, 0) << "beta = " << f << " R";
+    if (f <= 0.5) {
+      EXPECT_LT(d, 0) << "beta = " << f << " R";
+    }
+    if (f >= 0.75) {
+      EXPECT_GT(d, 0) << "beta = " << f << " R";
+    }
     last = d;
   }
   // a banana (an ellipsoid 1:1:4 along z, bent by x' = x + 0.3 z^2 / um) has its centroid
