@@ -296,18 +296,30 @@ def bisect_waves(results, run_many, tol, levels=1, resolution=0.01):
     every midpoint of the next `levels` levels that has no result yet (run_many(ds) -> {d:
     passed? or None}); levels = 1 is the plain one-run-at-a-time bisection. The bracket after
     each wave is that of all results: where the runs are monotone in d_c it is the plain
-    bisection's, reached in ceil(steps / levels) waves; where a midpoint's run is undecided
-    (unstable or failed) a decided deeper point may still bracket the threshold. Stops when
-    hi - lo <= tol, the midpoint rounds onto an end, or the midpoint's run is undecided. Returns (lo, hi, new decided runs)."""
+    bisection's, reached in ceil(steps / levels) waves.
+    A midpoint whose run is undecided (unstable or failed) is stepped around once: the
+    midpoints of its two halves are run instead (levels = 1: the upper one first, the lower one
+    only if the upper did not move the bracket; levels > 1: both halves' next levels - 1 levels
+    in one wave), so one unstable diameter costs the bisection one or two runs, not its end.
+    Stops when hi - lo <= tol, the midpoint rounds onto an end, or the midpoint is undecided
+    and so are (or no interval is left for) its halves' midpoints. Returns (lo, hi, new decided runs)."""
     steps = 0
     undecided = set()
     while True:
         lo, hi = bracket(results)
         mid = midpoint(lo, hi, tol, resolution)
-        if mid is None or mid in undecided:
+        if mid is None:
             return lo, hi, steps
-        todo = [d for d in tree_points(lo, hi, tol, max(1, levels), resolution) if d not in results and d not in undecided]
-        if not todo:  # cannot happen (the midpoint has no result), kept as a guard against a loop
+        if mid in undecided:
+            sub = max(1, levels - 1)
+            around = tree_points(mid, hi, tol, sub, resolution) + tree_points(lo, mid, tol, sub, resolution)
+            todo = [d for d in around if d not in results and d not in undecided]
+            if levels <= 1:
+                todo = todo[:1]
+        else:
+            todo = [d for d in tree_points(lo, hi, tol, max(1, levels), resolution)
+                    if d not in results and d not in undecided]
+        if not todo:
             return lo, hi, steps
         for d, ok in run_many(todo).items():
             if ok is None:
@@ -348,8 +360,9 @@ def bisect_pressure(a, p, previous=None):
         return decided(read_run(a.study, p, d))
 
     def run_many(ds):
-        if len(ds) > 1:
-            print(f"s6: p_in {fmt(p)} Pa: {len(ds)} bisection runs at once (d_c {', '.join(fmt(d) for d in ds)} um)",
+        new = [d for d in ds if not os.path.exists(os.path.join(run_dir(a.study, p, d), "done"))]
+        if len(new) > 1:
+            print(f"s6: p_in {fmt(p)} Pa: {len(new)} bisection runs at once (d_c {', '.join(fmt(d) for d in new)} um)",
                   flush=True)
         with concurrent.futures.ThreadPoolExecutor(max_workers=len(ds)) as ex:
             return dict(zip(ds, ex.map(run, ds)))
@@ -449,6 +462,10 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
             note = f"fit to {fit['n']} passed points, b " + ("free" if fit["b_free"] else f"fixed at {fit_b:g}")
         if lo is None and passed:
             note += "; no diameter blocked: d* below the smallest run"
+        inside = [r for r in runs if decided(r) is None and r["outcome"] != "missing" and lo is not None
+                  and hi is not None and lo < r["d"] < hi]
+        if inside:
+            note += "; inside the bracket: " + ", ".join(f"{fmt(r['d'])} um {r['outcome']}" for r in inside)
         done = [r for r in runs if r["outcome"] != "missing"]
         if len(done) < len(runs):
             note += f"; {len(runs) - len(done)} run(s) not finished"

@@ -93,9 +93,22 @@ class Bisection(unittest.TestCase):
                                     0.1, 2)
         self.assertEqual((round(lo, 6), round(hi, 6)), (3.9, 4.0))  # 4.0 passed, 4.2 undecided (off the path), 3.8 and 3.9 not
         results = {3.6: False, 4.4: True}
-        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 3.8) < 1e-9 else d > 3.95) for d in ds},
+        waves = []
+
+        def run_many(ds):
+            waves.append(sorted(round(d, 6) for d in ds))
+            return {d: (None if abs(d - 3.8) < 1e-9 else d > 3.95) for d in ds}
+
+        lo, hi, n = s6.bisect_waves(results, run_many, 0.1, 2)
+        # 3.8 undecided on the path: stepped around, both halves' midpoints in one wave
+        self.assertEqual((round(lo, 6), round(hi, 6)), (3.9, 4.0))
+        self.assertEqual(waves, [[3.8, 4.0, 4.2], [3.7, 3.9]])
+        # threshold 3.85: 3.9 passed and 3.7 not; the undecided 3.8 is the only point left
+        # inside (3.7, 3.9), so the bracket stays 0.2 wide
+        results = {3.6: False, 4.4: True}
+        lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 3.8) < 1e-9 else d > 3.85) for d in ds},
                                     0.1, 2)
-        self.assertEqual((round(lo, 6), round(hi, 6)), (3.6, 4.0))  # 3.8 undecided on the path: stop there
+        self.assertEqual((round(lo, 6), round(hi, 6), n), (3.7, 3.9, 4))
         results = {3.6: False, 4.4: True}
         lo, hi, n = s6.bisect_waves(results, lambda ds: {d: (None if abs(d - 4.0) < 1e-9 else False) for d in ds}, 0.1, 2)
         # the first midpoint undecided, but 4.2 not passed brackets the threshold without it
@@ -112,9 +125,36 @@ class Bisection(unittest.TestCase):
             self.assertEqual(steps, 0)
 
     def test_undecided_run_stops(self):
+        # every run undecided: the midpoint 5.6 and, stepping around it, 7.0 then 4.2; then stop
+        calls = []
         results = {8.4: True, 2.8: False}
-        lo, hi, steps = s6.bisect(results, lambda d: None, 0.1)
+        lo, hi, steps = s6.bisect(results, lambda d: calls.append(round(d, 6)), 0.1)
         self.assertEqual((lo, hi, steps), (2.8, 8.4, 0))
+        self.assertEqual(calls, [5.6, 7.0, 4.2])
+
+    def test_an_unstable_midpoint_is_stepped_around(self):
+        # the S6 quick case: bracket (3.6, 4.0), 3.8 unstable; one run at a time
+        for threshold, want, want_calls in ((3.74, None, [3.8, 3.9, 3.75, 3.68]),  # 3.9 passed: plain from (3.6, 3.9)
+                                            (3.95, (3.9, 4.0), [3.8, 3.9]),  # 3.9 not passed: done
+                                            (3.85, (3.82, 3.9), [3.8, 3.9, 3.75, 3.82])):  # 3.8 not met again
+            calls = []
+
+            def run(d):
+                calls.append(round(d, 6))
+                return None if abs(d - 3.8) < 1e-9 else d > threshold
+
+            results = {3.6: False, 4.0: True}
+            lo, hi, steps = s6.bisect(results, run, 0.1)
+            self.assertLessEqual(lo, threshold)
+            self.assertGreater(hi, threshold)
+            if want:
+                self.assertEqual((round(lo, 6), round(hi, 6)), want, (threshold, calls))
+            else:
+                self.assertLessEqual(hi - lo, 0.1 + 1e-9, (threshold, calls))
+            if want_calls:
+                self.assertEqual(calls, want_calls, threshold)
+            self.assertEqual(calls[0], 3.8)
+            self.assertEqual(calls.count(3.8), 1)  # never run twice
 
     def test_non_monotonic_results_bracket_below_the_smallest_pass(self):
         # a passing 3.6 below a blocked 4.4: the bracket is under the smallest passing diameter
@@ -180,6 +220,20 @@ class Report(unittest.TestCase):
                 cap = {(r["p_in_Pa"], r["d_c_um"]): r["t_max_ms"] for r in csv.DictReader(f)}
             self.assertEqual(cap[("1000", "2.8")], "2.4")  # the run's time cap, read from its scene
             self.assertEqual(cap[("1000", "3.6")], "")     # a scene without run.end_time: none
+
+    def test_an_unstable_run_inside_the_bracket_is_named(self):
+        import csv
+        with tempfile.TemporaryDirectory() as study:
+            for d, t in ((8.4, 0.53), (6.8, 0.64), (5.2, 1.02), (4.4, 1.6), (4.0, 2.05)):
+                write_run(study, 1000, d, "passed", t)
+            write_run(study, 1000, 3.6, "not passed by T_max", -1, end_time=2.4)
+            write_run(study, 1000, 3.8, "running", -1, unstable=True)
+            write_run(study, 1000, 2.8, "running", -1, unstable=True)  # outside the bracket: not named
+            s6.report(study, [1000], 0.1, "test")
+            with open(os.path.join(study, "critical_diameter.csv")) as f:
+                (row,) = list(csv.DictReader(f))
+            self.assertEqual((row["bracket_lo_um"], row["bracket_hi_um"]), ("3.6", "4"))
+            self.assertTrue(row["note"].endswith("; inside the bracket: 3.8 um unstable"), row["note"])
 
     def test_rows_of_an_earlier_report_count_where_their_runs_are_gone(self):
         import csv
