@@ -25,7 +25,8 @@ S6_PB        ?=
 # further flowsolver keys for every run, e.g. S6_SET="run.vtk=false"
 S6_SET       ?=
 # an earlier report's times.csv (e.g. docs/s6-quick/times.csv): its rows count for the runs whose
-# directories are not in this study (raw outputs gone); the report marks them (source column)
+# directories are not in this study (raw outputs gone), so the grid runs it covers are not run
+# again; the report marks them (source column)
 S6_PREVIOUS  ?=
 LAUNCHER     ?= local
 RUN_THREADS  ?= 2
@@ -51,7 +52,7 @@ endef
 # $(1): preset, $(2): membrane file, $(3): p_in, $(4): d_c
 define s6_run
 $(RESULTS)/s6-$(1)/p_$(3)/d_$(4)/done: $(CURDIR)/configs/s6_$(1).toml | $(2) $(FLOWSOLVER)
-	$(S6PY) run $$(S6_ARGS_$(1)) --pressure $(3) --diameter $(4)
+	$(S6PY) run $$(S6_ARGS_$(1)) --pressure $(3) --diameter $(4) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
 endef
 S6_MEMBRANE_quick := $(RESULTS)/s0-quick/rbc.h5
 S6_MEMBRANE_smoke := $(RESULTS)/s0-quick/rbc.h5

@@ -181,6 +181,17 @@ def runs_at(study, p, previous=None):
     return [here[d] for d in sorted(here)]
 
 
+def previous_row(previous, study, p, d):
+    """The earlier report's row for (p, d) where this study has no finished run there (the row
+    that runs_at would count), else None: a grid run that it covers is not run again."""
+    if os.path.exists(os.path.join(run_dir(study, p, d), "done")):
+        return None
+    for r in (previous or {}).get(float(fmt(p)), []):
+        if abs(r["d"] - float(fmt(d))) < 1e-9:
+            return r
+    return None
+
+
 PREVIOUS_COLUMNS = ["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
                     "t_max_ms"]
 OUTCOMES = ("passed",) + NOT_PASSED + ("unstable", "missing")
@@ -272,7 +283,7 @@ def midpoint(lo, hi, tol, resolution=0.01):
     interval is within tol or the midpoint rounds onto an end."""
     if lo is None or hi is None or hi - lo <= tol + 1e-9:
         return None
-    mid = round(0.5 * (lo + hi) / resolution) * resolution
+    mid = float(fmt(round(0.5 * (lo + hi) / resolution) * resolution))  # 3.8, not 3.8000000000000003
     return None if mid <= lo + 1e-9 or mid >= hi - 1e-9 else mid
 
 
@@ -291,7 +302,7 @@ def tree_points(lo, hi, tol, levels, resolution=0.01):
     return pts
 
 
-def bisect_waves(results, run_many, tol, levels=1, resolution=0.01):
+def bisect_waves(results, run_many, tol, levels=1, resolution=0.01, undecided=()):
     """Bisect d_c in place: results {d: passed?} from the runs so far. Each wave runs, at once,
     every midpoint of the next `levels` levels that has no result yet (run_many(ds) -> {d:
     passed? or None}); levels = 1 is the plain one-run-at-a-time bisection. The bracket after
@@ -302,9 +313,11 @@ def bisect_waves(results, run_many, tol, levels=1, resolution=0.01):
     only if the upper did not move the bracket; levels > 1: both halves' next levels - 1 levels
     in one wave), so one unstable diameter costs the bisection one or two runs, not its end.
     Stops when hi - lo <= tol, the midpoint rounds onto an end, or the midpoint is undecided
-    and so are (or no interval is left for) its halves' midpoints. Returns (lo, hi, new decided runs)."""
+    and so are (or no interval is left for) its halves' midpoints. `undecided`: diameters whose
+    finished runs decided nothing (an unstable run of this study or an earlier report's), not
+    run again. Returns (lo, hi, new decided runs)."""
     steps = 0
-    undecided = set()
+    undecided = {float(fmt(d)) for d in undecided}
     while True:
         lo, hi = bracket(results)
         mid = midpoint(lo, hi, tol, resolution)
@@ -348,11 +361,13 @@ def decided(r):
 
 
 def bisect_pressure(a, p, previous=None):
-    results = {}
+    results, undecided = {}, []
     for r in runs_at(a.study, p, previous):
         ok = decided(r)
         if ok is not None:
             results[r["d"]] = ok
+        elif r["outcome"] != "missing":
+            undecided.append(r["d"])
 
     def run(d):
         if not run_one(a, p, d):
@@ -367,7 +382,7 @@ def bisect_pressure(a, p, previous=None):
         with concurrent.futures.ThreadPoolExecutor(max_workers=len(ds)) as ex:
             return dict(zip(ds, ex.map(run, ds)))
 
-    lo, hi, steps = bisect_waves(results, run_many, a.tol, a.levels)
+    lo, hi, steps = bisect_waves(results, run_many, a.tol, a.levels, undecided=undecided)
     print(f"s6: p_in {fmt(p)} Pa: bracket ({lo}, {hi}) um after {steps} bisection runs", flush=True)
     return steps
 
@@ -624,11 +639,17 @@ def main(argv):
     rep.add_argument("--tol", type=float, default=0.1)
     rep.add_argument("--preset", default="")
     rep.add_argument("--fit-b", default="1", help="the fit's exponent b, or 'free'")
-    for sp in (b, rep):
+    for sp in (r, b, rep):
         sp.add_argument("--previous", default="",
                         help="an earlier report's times.csv: its rows count for the runs whose directories are not here")
     a = ap.parse_args(argv)
     if a.cmd == "run":
+        if a.previous:
+            earlier = previous_row(read_previous(a.previous), a.study, a.pressure, a.diameter)
+            if earlier is not None:
+                print(f"s6: p_in {fmt(a.pressure)} Pa, d_c {fmt(a.diameter)} um: not run, {earlier['outcome']} "
+                      f"in {earlier['source']}", flush=True)
+                return 0
         return 0 if run_one(a, a.pressure, a.diameter) else 1
     if a.cmd == "bisect":
         if not (a.tol > 0):

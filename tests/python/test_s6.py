@@ -124,6 +124,15 @@ class Bisection(unittest.TestCase):
             self.assertEqual((lo, hi), want)
             self.assertEqual(steps, 0)
 
+    def test_known_undecided_runs_are_not_run_again(self):
+        # 3.8 unstable in an earlier report: stepped around without running it
+        calls = []
+        results = {3.6: False, 4.0: True}
+        lo, hi, steps = s6.bisect_waves(results, lambda ds: {d: calls.append(d) or d > 3.95 for d in ds}, 0.1,
+                                        undecided=[3.8])
+        self.assertEqual(calls, [3.9])
+        self.assertEqual((lo, hi, steps), (3.9, 4.0, 1))
+
     def test_undecided_run_stops(self):
         # every run undecided: the midpoint 5.6 and, stepping around it, 7.0 then 4.2; then stop
         calls = []
@@ -316,6 +325,24 @@ class Report(unittest.TestCase):
             with self.assertRaises(SystemExit) as e:
                 s6.read_previous(os.path.join(tmp, "absent.csv"))
             self.assertIn("absent.csv", str(e.exception))
+
+    def test_a_grid_run_covered_by_an_earlier_report_is_not_run(self):
+        header = ",".join(s6.PREVIOUS_COLUMNS)
+        with tempfile.TemporaryDirectory() as tmp:
+            prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
+            with open(prev, "w") as f:
+                f.write(f"{header}\n1000,4,passed,2.04639,7947.0,v,1000,2.4\n1000,3.8,unstable,,614,v,1000,2.4\n")
+            common = ["--study", study, "--solver", os.path.join(tmp, "no-such-solver"), "--scene", "s.toml",
+                      "--membrane", "m.h5", "--tmax", "2.4", "--pressure", "1000", "--previous", prev]
+            for d in ("4", "3.8"):  # covered (passed, unstable): nothing is run, nothing is made
+                self.assertEqual(s6.main(["run", "--diameter", d] + common), 0)
+                self.assertFalse(os.path.exists(s6.run_dir(study, 1000, float(d))))
+            # not covered: it is run (here the solver does not exist, so the launch fails)
+            self.assertNotEqual(s6.main(["run", "--diameter", "3.7"] + common), 0)
+            self.assertTrue(os.path.exists(os.path.join(s6.run_dir(study, 1000, 3.7), "launch.log")))
+            # a finished run here is this study's: the earlier row does not stand in for it
+            write_run(study, 1000, 4.0, "passed", 2.0)
+            self.assertIsNone(s6.previous_row(s6.read_previous(prev), study, 1000, 4.0))
 
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
