@@ -3,7 +3,8 @@
 # 20 um capillary, dp 0.5, corner radius 2 um so that the narrow neck fits): two diameters at
 # one pressure, 8.4 um (passes, with its outlet time)
 # and 2.8 um (not through by the cap: the neck throttles the plasma, README "S6"), then the
-# report; a second make runs nothing again.
+# report; a second make runs nothing again. Before it: a bisection from S6_PREVIOUS alone makes the
+# rest shape first (make -n), and grid runs that S6_PREVIOUS covers are not run.
 # Usage: s6_pipeline.sh <source dir> <build dir>
 set -euo pipefail
 src=$1 build=$2
@@ -21,6 +22,16 @@ bisect_line=$(echo "$plan" | grep -n "s6.py bisect" | head -n 1 | cut -d: -f1)
 [[ -n $shape_line && -n $bisect_line && $shape_line -lt $bisect_line ]] \
   || { echo "FAIL: the bisection from S6_PREVIOUS does not make the rest shape first"; echo "$plan" | tail -n 20; exit 1; }
 echo "ok: a bisection from S6_PREVIOUS alone makes the rest shape first"
+# The grid runs that an earlier report covers are not run again: the report is made from its rows.
+make -C "$src/pipelines" s6-smoke BUILD="$build" RESULTS="$work" S6_PRESSURES=350 S6_DIAMETERS="8.4 2.8" S6_BISECT=0 \
+     S6_PREVIOUS="$work/previous.csv" > "$work/make0.log" 2>&1 || { tail -n 40 "$work/make0.log"; exit 1; }
+[[ ! -e $work/s6-smoke/p_350 ]] || { echo "FAIL: a run covered by S6_PREVIOUS was started"; exit 1; }
+[[ $(grep -c "not run, .* in $work/previous.csv" "$work/make0.log") -eq 2 ]] \
+  || { echo "FAIL: not both grid runs were taken from S6_PREVIOUS"; tail -n 20 "$work/make0.log"; exit 1; }
+[[ $(grep -c ",$work/previous.csv" "$work/s6-smoke/times.csv") -eq 2 ]] \
+  || { echo "FAIL: times.csv does not name the earlier report as the rows' source"; cat "$work/s6-smoke/times.csv"; exit 1; }
+echo "ok: the grid runs covered by S6_PREVIOUS were not run; the report names their source"
+rm -rf "$work/s6-smoke"
 make "${args[@]}" > "$work/make.log" 2>&1 || { tail -n 40 "$work/make.log"; exit 1; }
 study=$work/s6-smoke
 for f in times.csv critical_diameter.csv critical_diameter.md s6_times.png s6_map.png; do
