@@ -175,21 +175,23 @@ def runs_at(study, p, previous=None):
                 except ValueError:
                     pass
     here = {d: read_run(study, p, d) for d in ds}
-    for r in (previous or {}).get(float(fmt(p)), []):
-        if r["d"] not in here or here[r["d"]]["outcome"] == "missing":
-            here[r["d"]] = r
+    for d, r in earlier_rows(previous, p).items():
+        if d not in here or here[d]["outcome"] == "missing":
+            here[d] = r
     return [here[d] for d in sorted(here)]
+
+
+def earlier_rows(previous, p):
+    """The earlier report's rows at pressure p, by diameter (read_previous keys them canonically)."""
+    return {r["d"]: r for r in (previous or {}).get(float(fmt(p)), [])}
 
 
 def previous_row(previous, study, p, d):
     """The earlier report's row for (p, d) where this study has no finished run there (the row
-    that runs_at would count), else None: a grid run that it covers is not run again."""
-    if os.path.exists(os.path.join(run_dir(study, p, d), "done")):
+    that runs_at would count, by the same rule), else None: a grid run it covers is not run again."""
+    if read_run(study, p, d)["outcome"] != "missing":
         return None
-    for r in (previous or {}).get(float(fmt(p)), []):
-        if abs(r["d"] - float(fmt(d))) < 1e-9:
-            return r
-    return None
+    return earlier_rows(previous, p).get(float(fmt(d)))
 
 
 PREVIOUS_COLUMNS = ["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
