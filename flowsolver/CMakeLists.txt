@@ -7,6 +7,8 @@ add_library(flowsolver_lib
   viscous_bound.cpp
   cells.cpp
   membrane_contact.cpp
+  wall_distance.cpp
+  wall_penalty.cpp
   cell_monitor.cpp
   scene.cpp
   runner.cpp

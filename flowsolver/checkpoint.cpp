@@ -20,8 +20,8 @@ namespace {
 
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
 // 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest;
-// 4: series/viscous_bound
-constexpr std::int64_t kCheckpointVersion = 4;
+// 4: series/viscous_bound; 5: series/wall_crossed, series/wall_depth
+constexpr std::int64_t kCheckpointVersion = 5;
 
 template <class T>
 std::vector<std::int64_t> to_i64(const std::vector<T>& v) {

@@ -69,6 +69,8 @@ class SurfaceQuery {
   SurfaceQuery& operator=(const SurfaceQuery&) = delete;
   bool inside(double x, double y, double z) const;
   double distance(double x, double y, double z) const;  // to the nearest non-cap triangle
+  // distance with its sign: positive inside (the fluid side), negative outside
+  double signed_distance(double x, double y, double z) const;
 
  private:
   struct Impl;

@@ -75,11 +75,46 @@ void Runner::setup_solver(bool resume) {
     if (prm.contact > 0 && prm.contact_surface) {
       contact_ = std::make_unique<MembraneContact>(*scene_.cells, scene_.box, solver_->contact_k(),
                                                    prm.contact_range * prm.dp, prm.skin * prm.h);  // the lists' skin
-      solver_->on_lists = [this] { contact_->rebuild(particles_); };
     }
+  }
+  const auto& prm = solver_->params();
+  if (scene_.query || scene_.channel) {
+    // a surface's table at dp / 2 (the capillary: its exact profile, the channel: its plates),
+    // exact within the list skin and two cell diagonals of the surface
+    const double g = 0.5 * prm.dp, margin = prm.skin * prm.h;
+    const auto t0 = std::chrono::steady_clock::now();
+    wall_distance_ = std::make_unique<WallDistance>(
+        scene_.channel   ? WallDistance::plates(0.5 * scene_.channel->height)
+        : scene_.profile ? WallDistance::from_profile(*scene_.profile)
+                         : WallDistance::from_surface(*scene_.query, scene_.box, g,
+                                                      scene_.wall_penalty_depth + margin + 2 * std::sqrt(3.0) * g));
+    if (scene_.wall_penalty > 0) {
+      wall_penalty_ = std::make_unique<WallPenalty>(*wall_distance_, scene_.wall_penalty, scene_.wall_penalty_depth, margin);
+      log_ << "wall penalty: " << scene_.wall_penalty << " um/us^2 at the depth " << scene_.wall_penalty_depth
+           << " um beyond the wall surface; distance "
+           << (scene_.channel ? "to the plates" : scene_.profile ? "to the capillary's profile" : "table")
+           << " (" << wall_distance_->nodes() << " nodes at " << g << " um), "
+           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+    }
+  }
+  if (contact_ || wall_penalty_) {
+    solver_->on_lists = [this] {
+      if (contact_) contact_->rebuild(particles_);
+      if (wall_penalty_) wall_penalty_->rebuild(particles_);
+    };
+  }
+  if (scene_.cells || wall_penalty_) {
     solver_->external_forces = [this](sph::ParticleSet& p) {
-      scene_.cells->apply_forces(p, scene_.box);  // sets the nodes' forces
+      // every step's external forces anew: the nodes' are set by the membranes, the contact's
+      // and the wall penalty's are added to zero
+      if (wall_penalty_) {
+        std::fill(p.fx.begin(), p.fx.end(), 0.0);
+        std::fill(p.fy.begin(), p.fy.end(), 0.0);
+        std::fill(p.fz.begin(), p.fz.end(), 0.0);
+      }
+      if (scene_.cells) scene_.cells->apply_forces(p, scene_.box);  // sets the nodes' forces
       if (contact_) contact_->add_forces(p);
+      if (wall_penalty_) wall_penalty_->add_forces(p);
     };
   }
   solver_->initialize(resume);
@@ -112,6 +147,25 @@ double Runner::flow_rate_section() const {
     if (d < w) q += particles_.m[i] / particles_.rho[i] * particles_.vx[i] * (1.0 - d / w) / w;
   }
   return q;
+}
+
+std::pair<size_t, double> Runner::wall_crossing() const {
+  if (!wall_distance_) return {0, 0.0};
+  const auto& p = particles_;
+  size_t n = 0;
+  double deepest = 0;
+  const auto np = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static) reduction(+ : n) reduction(max : deepest)
+  for (std::ptrdiff_t k = 0; k < np; ++k) {
+    const auto i = static_cast<size_t>(k);
+    if (p.is_wall(i)) continue;
+    const double s = wall_distance_->eval(p.x[i], p.y[i], p.z[i], nullptr);
+    if (s < 0) {
+      ++n;
+      deepest = std::max(deepest, -s);
+    }
+  }
+  return {n, deepest};
 }
 
 size_t Runner::escaped_count() const {
@@ -159,6 +213,9 @@ void Runner::sample() {
   series_.max_density_error.push_back(st.max_density_error);
   series_.max_speed.push_back(st.max_speed);
   series_.viscous_bound.push_back(solver_->viscous_bound());
+  const auto [crossed, depth] = wall_crossing();
+  series_.wall_crossed.push_back(static_cast<double>(crossed));
+  series_.wall_depth.push_back(depth);
   if (series_.viscous_bound.back() < solver_->params().visc && !viscous_warned_) {
     viscous_warned_ = true;
     std::fprintf(stdout,

@@ -10,6 +10,7 @@
 #include "cell_monitor.hpp"
 #include "membrane_contact.hpp"
 #include "scene.hpp"
+#include "wall_penalty.hpp"
 
 namespace rbc::flow {
 
@@ -17,6 +18,8 @@ struct Series {  // one row per sample
   std::vector<double> time, dt, kinetic_energy, flow_rate_section, flow_rate_mean, max_density_error, max_speed;
   std::vector<double> step;
   std::vector<double> viscous_bound;  // SphSolver::viscous_bound() of the sampled state
+  // fluid particles beyond the wall surface (signed distance < 0) and the deepest of them (um)
+  std::vector<double> wall_crossed, wall_depth;
   // The one list of columns (name, data, units): output file, checkpoint and resume use it.
   template <class F>
   void for_each_column(F&& f) {
@@ -29,6 +32,8 @@ struct Series {  // one row per sample
     f("max_density_error", max_density_error, "1");
     f("max_speed", max_speed, "m/s");
     f("viscous_bound", viscous_bound, "1");
+    f("wall_crossed", wall_crossed, "1");
+    f("wall_depth", wall_depth, "um");
   }
 };
 
@@ -60,6 +65,7 @@ class Runner {
   const std::vector<CellTrack>& cell_tracks() const { return monitor_->tracks(); }
   const CellMonitor* monitor() const { return monitor_.get(); }
   const MembraneContact* contact() const { return contact_.get(); }
+  const WallPenalty* wall_penalty() const { return wall_penalty_.get(); }
   void write_checkpoint(const std::string& path);
 
   // Diagnostics of the current state.
@@ -86,6 +92,10 @@ class Runner {
   std::vector<vtk::PvdEntry> pvd_;
   std::unique_ptr<CellMonitor> monitor_;  // when the scene has cells
   std::unique_ptr<MembraneContact> contact_;  // cells with cells.contact_model = surface
+  std::unique_ptr<WallDistance> wall_distance_;  // a scene with walls: the crossing diagnostics
+  std::unique_ptr<WallPenalty> wall_penalty_;     // sph.wall_penalty > 0 and a scene with walls
+  // fluid particles beyond the wall surface and the deepest (um) of the current state
+  std::pair<size_t, double> wall_crossing() const;
   bool finished_ = false;                 // the run loop has ended (for the cells' outcome)
   bool viscous_warned_ = false;           // the viscous number was found above the bound once
   long output_index_ = 0;

@@ -75,6 +75,11 @@ const config::Schema& schema() {
            "or double throughout (1.15-1.6x slower in bench_flow).", {}, {"mixed", "double"}});
     s.add({"sph.min_particles_across", Type::integer, std::int64_t{5}, "",
            "Refuse a dp that puts fewer particles across the narrowest diameter.", at_least(2), {}});
+    real("sph.wall_penalty", 0.2, "",
+         "Wall penalty k in c^2 / dp: a fluid particle that has gone past the wall surface by -s is pushed back "
+         "with k c^2 / dp (s / delta)^2 along the surface normal (delta = sph.wall_penalty_depth; README, Wall "
+         "penalty). Nothing on the fluid side. 0: off (the Adami wall alone).", non_negative());
+    real("sph.wall_penalty_depth", 0.25, "", "Depth delta beyond the wall surface, in dp, at which the wall penalty is k c^2 / dp.");
     real("sph.max_density_error", 0.05, "", "Stop as unstable when |rho/rho0 - 1| exceeds this anywhere.");
     s.add({"drive.inlet_pressure", Type::real, 1000.0, "Pa", "Inlet pressure (realised as a body force, periodic).", {}, {}});
     s.add({"drive.outlet_pressure", Type::real, 0.0, "Pa", "Outlet pressure.", {}, {}});
@@ -338,6 +343,8 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   }
   p.c = c;
   sc.max_density_error = cfg.real("sph.max_density_error");
+  sc.wall_penalty = cfg.real("sph.wall_penalty") * p.c * p.c / p.dp;
+  sc.wall_penalty_depth = cfg.real("sph.wall_penalty_depth") * p.dp;
   sc.end_time = cfg.real("run.end_time") * ms;
   if (cfg.real("run.end_strain") > 0) {
     if (sc.shear_rate() == 0)

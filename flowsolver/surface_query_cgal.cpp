@@ -59,4 +59,19 @@ double SurfaceQuery::distance(double x, double y, double z) const {
   return std::sqrt(impl_->tree.squared_distance(P3(x, y, z)));
 }
 
+double SurfaceQuery::signed_distance(double x, double y, double z) const {
+  const P3 p(x, y, z);
+  const auto hit = impl_->tree.closest_point_and_primitive(p);
+  const K::Vector_3 d = p - hit.first;
+  const double dist = std::sqrt(d.squared_length());
+  const Tri& t = *hit.second;
+  const K::Vector_3 n = CGAL::cross_product(t[1] - t[0], t[2] - t[0]);  // outward (the surface's orientation)
+  const double nn = std::sqrt(n.squared_length());
+  const double c = nn > 0 && dist > 0 ? d * n / (nn * dist) : 0.0;
+  // the nearest triangle's side where the direction is clear; the inside test where the nearest
+  // point is on an edge or a corner seen from the side (|cos| small) or the point is on the surface
+  const bool in = std::abs(c) > 0.5 ? c < 0 : inside(x, y, z);
+  return in ? dist : -dist;
+}
+
 }  // namespace rbc::flow
