@@ -474,11 +474,11 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
         elif not passed:
             note = "no diameter passed: d* above the largest run"
         elif fit is None:
-            note = f"{len(passed)} passed points: too few to fit ({5 if fit_b is None else 4} needed)"
+            note = f"{len(passed)} passed point{'s' if len(passed) != 1 else ''}: too few to fit ({5 if fit_b is None else 4} needed)"
         else:
             note = f"fit to {fit['n']} passed points, b " + ("free" if fit["b_free"] else f"fixed at {fit_b:g}")
         if lo is None and passed:
-            note += "; no diameter blocked: d* below the smallest run"
+            note += f"; nothing run below the smallest passed diameter ({fmt(min(r['d'] for r in passed))} um) was not passed: d* lies below it"
         inside = [r for r in runs if decided(r) is None and r["outcome"] != "missing" and lo is not None
                   and hi is not None and lo < r["d"] < hi]
         if inside:
@@ -592,8 +592,11 @@ def finish(plt, fig, ax, limit, ylabel, title, foot, path):
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.legend(fontsize=8)
-    fig.text(0.01, 0.01, foot, fontsize=7, color="0.4")
-    fig.tight_layout()
+    # the footnote wrapped (a sweep made by several versions lists them all) below the axes
+    import textwrap
+    lines = textwrap.wrap(foot, 120) or [""]
+    fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, color="0.4", va="bottom")
+    fig.tight_layout(rect=(0, 0.025 * len(lines) + 0.01, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
