@@ -4,6 +4,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -192,6 +193,9 @@ struct Stenosis {
   double t_narrowest, t_outlet, t_blocked, ref_speed;
   Worst w;
   long nodes_in_wall;
+  double wall_depth;  // the deepest fluid particle beyond the wall surface over the run's samples (um)
+  flow::RunStatus status;
+  std::string message;
 };
 Stenosis stenosis(const std::string& name, double d_c, double R, double L, double throat, double x_cell, double p_in,
                   double t_max, std::vector<std::string> extra) {
@@ -205,7 +209,7 @@ Stenosis stenosis(const std::string& name, double d_c, double R, double L, doubl
       "run.output_dir=" + tmpdir(name)};
   v.insert(v.end(), extra.begin(), extra.end());
   flow::Runner r(scene(v), log);
-  EXPECT_EQ(r.run(), flow::RunStatus::finished) << r.message();
+  const auto status = r.run();
   const Points x = r.scene().cells->positions(r.particles(), r.scene().box, 0);
   long in_wall = 0;
   for (long n = 0; n < x.cols(); ++n) {
@@ -213,12 +217,15 @@ Stenosis stenosis(const std::string& name, double d_c, double R, double L, doubl
     in_wall += !r.scene().query->inside(px, x(1, n), x(2, n));
   }
   const auto& tr = r.cell_tracks().front();
+  const auto& depth = r.series().wall_depth;
   const Stenosis s{r.monitor()->outcome(true), tr.t_narrowest, tr.t_outlet, tr.t_blocked,
-                   r.monitor()->reference().speed, worst(r.cell_rows()), in_wall};
+                   r.monitor()->reference().speed, worst(r.cell_rows()), in_wall,
+                   depth.empty() ? 0.0 : *std::max_element(depth.begin(), depth.end()), status, r.message()};
   std::printf("d_c %.1f um: %s (t_narrowest %.4f, t_outlet %.4f, t_blocked %.4f ms, v_ref %.4f m/s), worst "
-              "|V/V_rest - 1| %.4f, |A/A0 - 1| %.4f, wrong side %ld, nodes in the wall %ld\n",
+              "|V/V_rest - 1| %.4f, |A/A0 - 1| %.4f, wrong side %ld, nodes in the wall %ld, deepest fluid particle "
+              "beyond the wall %.4f um\n",
               d_c, s.outcome.c_str(), s.t_narrowest, s.t_outlet, s.t_blocked, s.ref_speed / 1e3, s.w.V, s.w.A, s.w.wrong,
-              in_wall);
+              in_wall, s.wall_depth);
   return s;
 }
 
@@ -231,6 +238,7 @@ Stenosis stenosis(const std::string& name, double d_c, double R, double L, doubl
 TEST(CellOutcome, WideStenosisIsPassed) {
   const Stenosis s =
       stenosis("pass", 8.4, 1.6, 20, 10, 4, 500 * 20 / 28.6, 0.5, {"run.stop_when=first_cell_blocked_or_at_outlet"});
+  EXPECT_EQ(s.status, flow::RunStatus::finished) << s.message;
   EXPECT_EQ(s.outcome, "passed");
   EXPECT_GT(s.t_narrowest, 0);
   EXPECT_GT(s.t_outlet, s.t_narrowest);
@@ -239,6 +247,21 @@ TEST(CellOutcome, WideStenosisIsPassed) {
   EXPECT_LE(s.w.A, 0.03);
   EXPECT_EQ(s.w.wrong, 0);
   EXPECT_EQ(s.nodes_in_wall, 0);
+}
+
+// Issue #9, the wall penalty (README, SPH): one cell squeezing into an abrupt 2.5 um neck
+// (R = 1.875 um, 5 particles across at dp 0.5) at 1000 Pa. With the Adami wall alone, two plasma
+// particles of the film between the cell's tongue and the neck's wall were pushed through the
+// wall at 0.300 ms (0.261 um deep) and the run stopped; with the penalty, no fluid particle goes
+// deeper than 0.02 um beyond the surface (0.013 um by 0.57 ms in the measured run) and the run
+// goes on. To 0.36 ms here (about 2 minutes at 2 threads).
+TEST(CellOutcome, NarrowNeckKeepsThePlasmaOutOfTheWall) {
+  const Stenosis s = stenosis("neck", 2.5, 1.875, 20, 10, 4, 1000, 0.36, {});
+  EXPECT_EQ(s.status, flow::RunStatus::finished) << s.message;
+  EXPECT_LT(s.wall_depth, 0.02);
+  EXPECT_GT(s.wall_depth, 0.0);  // the film does reach the surface: the penalty is what holds it
+  EXPECT_EQ(s.nodes_in_wall, 0);
+  EXPECT_EQ(s.w.wrong, 0);
 }
 
 // Issue #9: S2 at the quick preset (five cells, d_c = 6.8 um, 1000 Pa) until the 1st cell's
