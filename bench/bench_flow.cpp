@@ -103,8 +103,12 @@ int main(int argc, char** argv) {
   const int nodes = argc > 3 ? std::atoi(argv[3]) : 954;
   const auto dir = fs::temp_directory_path() / "rbc_bench_flow";
   fs::create_directories(dir);
-  const std::vector<std::string> base = {"sph.dp=" + std::to_string(dp), "run.vtk=false", "run.checkpoint_interval=0",
-                                         "run.output_interval=1000", "run.output_dir=" + dir.string()};
+  // the plasma-only settings at spacing d
+  const auto settings = [&](double d) {
+    return std::vector<std::string>{"sph.dp=" + std::to_string(d), "run.vtk=false", "run.checkpoint_interval=0",
+                                    "run.output_interval=1000", "run.output_dir=" + dir.string()};
+  };
+  const std::vector<std::string> base = settings(dp);
   auto plasma = config::Config::load(flow::schema(), "", base);
   auto coupled_over = base;
   coupled_over.insert(coupled_over.end(), {"cells.layout=train", "cells.count=5", "cells.l1=3.4", "cells.spacing=4.0",
@@ -153,9 +157,7 @@ int main(int argc, char** argv) {
   {
     std::vector<std::pair<double, Result>> rows;
     for (double d : {0.5, 0.4, 0.33}) {
-      auto over = base;
-      over[0] = "sph.dp=" + std::to_string(d);
-      rows.emplace_back(d, measure(config::Config::load(flow::schema(), "", over), threads, steps, 1));
+      rows.emplace_back(d, measure(config::Config::load(flow::schema(), "", settings(d)), threads, steps, 1));
     }
     for (const auto& [d, r] : rows)
       std::printf("scaling: dp %.2f um, %zu moving / %zu wall particles, %.3f M particle-steps/s, %.1f ns per "
