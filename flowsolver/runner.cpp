@@ -92,9 +92,10 @@ void Runner::setup_solver(bool resume) {
       wall_penalty_ = std::make_unique<WallPenalty>(*wall_distance_, scene_.wall_penalty, scene_.wall_penalty_depth, margin);
       log_ << "wall penalty: " << scene_.wall_penalty << " um/us^2 at the depth " << scene_.wall_penalty_depth
            << " um beyond the wall surface; distance "
-           << (scene_.channel ? "to the plates" : scene_.profile ? "to the capillary's profile" : "table")
-           << " (" << wall_distance_->nodes() << " nodes at " << g << " um), "
-           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
+           << (scene_.channel   ? std::string("to the plates")
+               : scene_.profile ? std::string("to the capillary's profile")
+                                : "table of " + std::to_string(wall_distance_->nodes()) + " nodes at " + std::to_string(g) + " um")
+           << ", " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
     }
   }
   if (contact_ || wall_penalty_) {

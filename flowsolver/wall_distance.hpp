@@ -1,8 +1,8 @@
 #pragma once
 // Signed distance to the wall surface, positive on the fluid side, with its gradient (the unit
-// normal pointing into the fluid), for per-step queries of many particles: a table on a regular
-// grid, trilinear between its nodes, made once from the CGAL queries (closed surfaces) or from
-// the channel's plates (analytic).
+// normal pointing into the fluid), for per-step queries of many particles: exact for the
+// stenosed capillary (its analytic profile) and the channel's plates; for a user's closed
+// surface a table on a regular grid, trilinear between its nodes, made once from CGAL.
 #include <array>
 #include <cstddef>
 #include <optional>
@@ -28,9 +28,7 @@ class WallDistance {
   // s(x) and, if grad is not null, grad s (table: trilinear, continuous s, grad s continuous
   // within a grid cell; points outside the table are clamped onto it).
   double eval(double x, double y, double z, double* grad) const;
-  double spacing() const { return g_; }
-  double band() const { return band_; }
-  size_t nodes() const { return s_.size(); }
+  size_t nodes() const { return s_.size(); }  // of the table (0: exact)
 
  private:
   bool plates_ = false;

@@ -2,12 +2,11 @@
 #include "wall_penalty.hpp"
 
 #include <stdexcept>
-#include <utility>
 
 namespace rbc::flow {
 
-WallPenalty::WallPenalty(WallDistance d, double accel, double depth, double margin)
-    : d_(std::move(d)), k_(accel), delta_(depth), margin_(margin) {
+WallPenalty::WallPenalty(const WallDistance& d, double accel, double depth, double margin)
+    : d_(d), k_(accel), delta_(depth), margin_(margin) {
   if (!(accel > 0) || !(depth > 0) || !(margin >= 0)) throw std::invalid_argument("WallPenalty: strength and depth must be positive");
 }
 

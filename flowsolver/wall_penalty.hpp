@@ -18,9 +18,10 @@ namespace rbc::flow {
 
 class WallPenalty {
  public:
-  // accel: k (um/us^2, the acceleration at the depth delta); depth: delta (um); margin (um): how
-  // far a particle may move between two list builds (the candidates are chosen at a build)
-  WallPenalty(WallDistance d, double accel, double depth, double margin);
+  // d: the wall's distance (not copied: it must outlive the penalty); accel: k (um/us^2, the
+  // acceleration at the depth delta); depth: delta (um); margin (um): how far a particle may
+  // move between two list builds (the candidates are chosen at a build)
+  WallPenalty(const WallDistance& d, double accel, double depth, double margin);
 
   // Chooses the candidates at the reference positions x0 of a list build: the fluid particles
   // with s(x0) < margin.
@@ -34,7 +35,7 @@ class WallPenalty {
   size_t candidates() const { return cand_.size(); }
 
  private:
-  WallDistance d_;
+  const WallDistance& d_;
   double k_, delta_, margin_;
   std::vector<std::uint32_t> cand_;
 };

@@ -134,7 +134,8 @@ TEST(WallDistance, PlatesAreExact) {
 TEST(WallPenalty, ForcesAreTheGradientOfItsPotential) {
   const auto& c = capillary();
   const double dp = 0.5, k = 0.2 * 10.52 * 10.52 / dp, delta = 0.25 * dp;
-  WallPenalty pen(WallDistance::from_profile(c.prof), k, delta, 0.1);
+  const WallDistance dist = WallDistance::from_profile(c.prof);
+  WallPenalty pen(dist, k, delta, 0.1);
   sph::ParticleSet p;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> ux(2.0, 55.0), ut(0, 2 * M_PI), us(-0.3, 0.2);
@@ -180,7 +181,8 @@ TEST(WallPenalty, ForcesAreTheGradientOfItsPotential) {
 // speed it came; on the fluid side it feels nothing.
 TEST(WallPenalty, TurningDepthFollowsEnergyConservation) {
   const double dp = 0.5, c = 10.0, k = 0.2 * c * c / dp, delta = 0.25 * dp;
-  const WallPenalty pen(WallDistance::plates(5.0), k, delta, 0.0);
+  const WallDistance plates = WallDistance::plates(5.0);
+  const WallPenalty pen(plates, k, delta, 0.0);
   EXPECT_EQ(pen.acceleration(1e-9), 0.0);
   EXPECT_EQ(pen.potential(0.3), 0.0);
   EXPECT_DOUBLE_EQ(pen.acceleration(-delta), k);
