@@ -10,6 +10,10 @@
 
 namespace rbc::flow {
 
+namespace {
+inline double sq(double a) { return a * a; }
+}  // namespace
+
 WallDistance WallDistance::from_surface(const SurfaceQuery& q, const sph::Box& box, double spacing, double band) {
   if (!(spacing > 0) || !(band > 0)) throw std::invalid_argument("WallDistance: spacing and band must be positive");
   WallDistance w;
@@ -48,8 +52,10 @@ WallDistance WallDistance::from_profile(const CapillaryProfile& prof) {
 }
 
 double WallDistance::eval_profile(double x, double y, double z, double* grad) const {
-  const double r = std::hypot(y, z);
-  double best = 1e300, qx = x, qr = r;
+  // squared distances compared, one root at the end (std::hypot guards against overflow, which
+  // um-sized coordinates cannot reach, at several times the cost)
+  const double r = std::sqrt(y * y + z * z);
+  double best2 = 1e300, qx = x, qr = r;
   for (const auto& sg : segments_) {
     double nx, nr;
     if (!sg.arc) {  // nearest point of the line segment
@@ -59,21 +65,22 @@ double WallDistance::eval_profile(double x, double y, double z, double* grad) co
       nr = sg.r0 + t * er;
     } else {  // of the arc (less than a half circle): on it where the direction from its centre lies between its ends
       const double ax = sg.x0 - sg.cx, ar = sg.r0 - sg.cr, bx = sg.x1 - sg.cx, br = sg.r1 - sg.cr;
-      const double px = x - sg.cx, pr = r - sg.cr, pn = std::hypot(px, pr);
+      const double px = x - sg.cx, pr = r - sg.cr, pn = std::sqrt(px * px + pr * pr);
       const double ab = ax * br - ar * bx, ap = ax * pr - ar * px, pb = px * br - pr * bx;
       if (pn > 0 && ap * ab >= 0 && pb * ab >= 0) {
-        const double R = std::hypot(ax, ar);
+        const double R = std::sqrt(ax * ax + ar * ar);
         nx = sg.cx + R * px / pn;
         nr = sg.cr + R * pr / pn;
-      } else if (std::hypot(x - sg.x0, r - sg.r0) < std::hypot(x - sg.x1, r - sg.r1)) {
+      } else if (sq(x - sg.x0) + sq(r - sg.r0) < sq(x - sg.x1) + sq(r - sg.r1)) {
         nx = sg.x0, nr = sg.r0;
       } else {
         nx = sg.x1, nr = sg.r1;
       }
     }
-    const double d = std::hypot(x - nx, r - nr);
-    if (d < best) best = d, qx = nx, qr = nr;
+    const double d2 = sq(x - nx) + sq(r - nr);
+    if (d2 < best2) best2 = d2, qx = nx, qr = nr;
   }
+  const double best = std::sqrt(best2);
   const double sign = r < profile_->radius(std::clamp(x, 0.0, profile_->params().length)) ? 1.0 : -1.0;
   if (grad) {
     const double gx = best > 0 ? sign * (x - qx) / best : 0.0, gr = best > 0 ? sign * (r - qr) / best : 0.0;

@@ -1,6 +1,7 @@
 // The wall penalty (wall_penalty.hpp).
 #include "wall_penalty.hpp"
 
+#include <cstddef>
 #include <stdexcept>
 
 namespace rbc::flow {
@@ -23,10 +24,17 @@ double WallPenalty::potential(double s) const {
 }
 
 void WallPenalty::rebuild(const sph::ParticleSet& p) {
+  // the distances in parallel (one flag per particle), then the candidates in index order
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  near_.assign(p.size(), 0);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const auto i = static_cast<size_t>(k);
+    near_[i] = !p.is_wall(i) && d_.eval(p.x0[i], p.y0[i], p.z0[i], nullptr) < margin_;
+  }
   cand_.clear();
-  const double lim = margin_;
   for (size_t i = 0; i < p.size(); ++i)
-    if (!p.is_wall(i) && d_.eval(p.x0[i], p.y0[i], p.z0[i], nullptr) < lim) cand_.push_back(static_cast<std::uint32_t>(i));
+    if (near_[i]) cand_.push_back(static_cast<std::uint32_t>(i));
 }
 
 void WallPenalty::add_forces(sph::ParticleSet& p) const {

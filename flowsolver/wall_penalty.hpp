@@ -38,6 +38,7 @@ class WallPenalty {
   const WallDistance& d_;
   double k_, delta_, margin_;
   std::vector<std::uint32_t> cand_;
+  std::vector<std::uint8_t> near_;  // rebuild's scratch: particle i is a candidate
 };
 
 }  // namespace rbc::flow
