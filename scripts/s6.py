@@ -456,6 +456,26 @@ def fit_critical(d, t, fixed_b=1.0):
 # report
 
 
+def pressure_scaling(rows):
+    """Outlet times scaled by the pressure, t_outlet * p_in / p_ref (p_ref the highest pressure
+    with a passed run at that diameter), for every diameter passed at two or more pressures:
+    [(d_c, p_ref, {p_in: scaled time})]. A Stokes flow of cells that deform alike gives equal
+    scaled times; the membrane's elastic response (the capillary number, viscous stress over
+    membrane stiffness, scales with p_in) makes them differ."""
+    by_d = {}
+    for r in rows:
+        if r["outcome"] == "passed" and not math.isnan(r["t_outlet"]):
+            by_d.setdefault(r["d"], {})[r["p"]] = r["t_outlet"]
+    out = []
+    for d in sorted(by_d, reverse=True):
+        times = by_d[d]
+        if len(times) < 2:
+            continue
+        p_ref = max(times)
+        out.append((d, p_ref, {p: t * p / p_ref for p, t in sorted(times.items(), reverse=True)}))
+    return out
+
+
 def fnum(x, spec=".3f"):
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
@@ -538,6 +558,21 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                     f"({', '.join(sorted({r['source'] for r in carried}))}: their run directories are not in this "
                     "study; times.csv's source column says which)")
         f.write(f". Every run: times.csv. Total wall time {sum(s['wall'] for s in summary) / 3600:.2f} h.\n")
+        scaled = pressure_scaling(rows)
+        if scaled:
+            ps = sorted({p for _, _, t in scaled for p in t}, reverse=True)
+            f.write("\n## Outlet time scaled by the pressure\n\n"
+                    "t_outlet × p_in / p_ref (ms), p_ref the highest pressure passed at that diameter, and its ratio "
+                    "to p_ref's time: 1 if the cells' motion scaled as a Stokes flow (speed ∝ p_in); above 1: slower at "
+                    "the lower pressure than that scaling, the membrane's stiffness weighing more against the smaller "
+                    "viscous stresses (the capillary number scales with p_in).\n\n")
+            f.write("| d_c (um) | " + " | ".join(f"{fmt(p)} Pa" for p in ps) + " | " +
+                    " | ".join(f"ratio {fmt(p)} Pa" for p in ps[1:]) + " |\n")
+            f.write("|---" * (1 + 2 * len(ps) - 1) + "|\n")
+            for d, p_ref, t in scaled:
+                cells = [fnum(t.get(p), ".4f") or "-" for p in ps]
+                ratios = [fnum(t[p] / t[p_ref], ".3f") if p in t else "-" for p in ps[1:]]
+                f.write(f"| {fmt(d)} | " + " | ".join(cells) + " | " + " | ".join(ratios) + " |\n")
     plot(study, rows, summary, limit, versions, preset)
     print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")
 

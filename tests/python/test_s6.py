@@ -190,6 +190,22 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_tim
             f.write(f"\n[run]\nend_time = {end_time}\n")
 
 
+class PressureScaling(unittest.TestCase):
+    def test_times_scaled_to_the_highest_pressure_passed(self):
+        def row(p, d, outcome, t):
+            return {"p": float(p), "d": float(d), "outcome": outcome, "t_outlet": t}
+        rows = [row(1000, 8.4, "passed", 0.53), row(500, 8.4, "passed", 1.07), row(250, 8.4, "passed", 2.2),
+                row(1000, 6.0, "passed", 0.78), row(500, 6.0, "not passed by T_max", math.nan),
+                row(500, 5.2, "passed", 2.1), row(250, 5.2, "passed", 4.4), row(1000, 4.4, "blocked", math.nan)]
+        got = s6.pressure_scaling(rows)
+        self.assertEqual([(d, p_ref) for d, p_ref, _ in got], [(8.4, 1000.0), (5.2, 500.0)])  # 6.0: one pressure
+        self.assertAlmostEqual(got[0][2][1000.0], 0.53)
+        self.assertAlmostEqual(got[0][2][500.0], 0.535)
+        self.assertAlmostEqual(got[0][2][250.0], 0.55)
+        self.assertAlmostEqual(got[1][2][250.0], 2.2)
+        self.assertEqual(s6.pressure_scaling([]), [])
+
+
 class Report(unittest.TestCase):
     def test_report_from_run_directories(self):
         with tempfile.TemporaryDirectory() as study:
@@ -220,6 +236,9 @@ class Report(unittest.TestCase):
             self.assertEqual(outcomes.count("missing"), 1)
             md = open(os.path.join(study, "critical_diameter.md")).read()
             self.assertIn("2.724", md)
+            # 8.4 um passed at both pressures: 1.4 ms at 500 Pa is 0.7 ms scaled to 1000 Pa
+            t1000 = float(s6.divergent(8.4, 0.5, 0.6, 3.8, 1.0))
+            self.assertIn(f"| 8.4 | {t1000:.4f} | 0.7000 | {0.7 / t1000:.3f} |", md)
             self.assertIn("Background pressure (sph.background_pressure): 500 Pa at 500 Pa, 1000 Pa at 1000 Pa", md)
             with open(os.path.join(study, "times.csv")) as f:
                 pb = {(r["p_in_Pa"], r["d_c_um"]): r["background_pressure_Pa"] for r in csv.DictReader(f)}
