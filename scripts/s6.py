@@ -116,12 +116,56 @@ def scene_numbers(out):
     return runs.scene_value(sc, "sph.background_pressure", out, "s6"), t_max
 
 
+def passage_limit(area, volume):
+    """Diameter of the narrowest spherocylinder of this area that holds this volume (the C++
+    passage_limit_diameter, README "Geometric passage limit"): the root on (0, r_s] of
+    2 V / r + 4/3 pi r^2 = A, the area of a capsule of radius r holding V (r_s: the sphere of V)."""
+    if not (area > 0 and volume > 0):
+        raise ValueError("passage_limit: area and volume must be positive")
+    rs = (3 * volume / (4 * math.pi)) ** (1 / 3)
+    f = lambda r: 2 * volume / r + 4 / 3 * math.pi * r * r - area  # noqa: E731 (falls on (0, rs])
+    if f(rs) > 1e-12 * area:
+        raise ValueError("passage_limit: area below that of a sphere of this volume")
+    lo, hi = 1e-9 * rs, rs
+    for _ in range(200):
+        m = 0.5 * (lo + hi)
+        if f(m) > 0:
+            lo = m
+        else:
+            hi = m
+    return lo + hi
+
+
+def dilation(h, limit0):
+    """The leading cell's largest A/A0 over the run, the V/V_rest at that sample, and the passage
+    limit at that area and volume (um); A0 follows from the limit at rest, limit0, and V_rest:
+    A0 = 2 V_rest / r0 + 4/3 pi r0^2. NaNs where the run's cells.h5 lacks what this needs."""
+    nan = (float("nan"),) * 3
+    try:
+        cells = h["cells"]
+        lead = np.asarray(cells["cell"]) == 1
+        ratio = np.asarray(cells["area_ratio"])[lead]
+        vol = np.asarray(cells["V_over_Vrest"])[lead]
+        v_rest = float(h.attrs["V_rest_um3"])
+    except KeyError:
+        return nan
+    if ratio.size == 0 or not (limit0 > 0) or not np.isfinite(ratio).all():
+        return nan
+    k = int(np.argmax(ratio))
+    r0 = 0.5 * limit0
+    a0 = 2 * v_rest / r0 + 4 / 3 * math.pi * r0 * r0
+    try:
+        return float(ratio[k]), float(vol[k]), passage_limit(a0 * ratio[k], v_rest * vol[k])
+    except ValueError:
+        return nan
+
+
 def read_run(study, p, d):
     """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
     out = run_dir(study, p, d)
     r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
          "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan"), "t_max": float("nan"),
-         "source": ""}
+         "source": "", "max_area": float("nan"), "limit_dilated": float("nan")}
     done = os.path.join(out, "done")
     if not os.path.exists(done):
         return r
@@ -154,6 +198,7 @@ def read_run(study, p, d):
             r["version"] = text(h.attrs.get("version", ""))
             if "passage_limit_diameter_um" in ev.attrs:
                 r["limit"] = float(ev.attrs["passage_limit_diameter_um"])
+                r["max_area"], _, r["limit_dilated"] = dilation(h, r["limit"])
     except (OSError, KeyError) as e:
         raise SystemExit(f"s6: {path}: cannot read the run's events ({e}); remove {done} to run it again")
     if r["outcome"] not in ("passed",) + NOT_PASSED:
@@ -215,7 +260,7 @@ def read_previous(path):
         raise SystemExit(f"s6: {path}: cannot read the earlier report ({e})")
     if not table or table[0][:len(PREVIOUS_COLUMNS)] != PREVIOUS_COLUMNS:
         raise SystemExit(f"s6: {path} line 1: expected the times.csv header "
-                         f"{','.join(PREVIOUS_COLUMNS)}[,source], got '{','.join(table[0]) if table else ''}'")
+                         f"{','.join(PREVIOUS_COLUMNS)}[,max_area_ratio,passage_limit_dilated_um][,source], got '{','.join(table[0]) if table else ''}'")
     header = table[0]
     root = os.path.dirname(HERE)  # a file in the repository (docs/s6-*/times.csv) is named from its root
     shown = os.path.relpath(os.path.abspath(path), root)
@@ -249,7 +294,10 @@ def read_previous(path):
         r = {"p": num("p_in_Pa", True), "d": num("d_c_um", True), "outcome": outcome,
              "t_outlet": num("t_outlet_ms", outcome == "passed"), "wall_s": num("wall_s", False),
              "version": row["version"].strip(), "limit": float("nan"), "p_b": num("background_pressure_Pa", False),
-             "t_max": num("t_max_ms", False), "source": row.get("source", "").strip()}
+             "t_max": num("t_max_ms", False), "source": row.get("source", "").strip(),
+             "max_area": num("max_area_ratio", False) if "max_area_ratio" in row else float("nan"),
+             "limit_dilated": (num("passage_limit_dilated_um", False) if "passage_limit_dilated_um" in row
+                               else float("nan"))}
         if r["source"] in ("", HERE_RUN):
             r["source"] = shown
 
@@ -515,11 +563,11 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
     os.makedirs(study, exist_ok=True)
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["p_in_Pa", "d_c_um", "outcome", "t_outlet_ms", "wall_s", "version", "background_pressure_Pa",
-                    "t_max_ms", "source"])
+        w.writerow(PREVIOUS_COLUMNS + ["max_area_ratio", "passage_limit_dilated_um", "source"])
         for r in rows:
             w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
-                        r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g"), r["source"] or HERE_RUN])
+                        r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g"), fnum(r["max_area"], ".4f"),
+                        fnum(r["limit_dilated"], ".3f"), r["source"] or HERE_RUN])
     cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
             "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
     with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
@@ -536,7 +584,15 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                 "loo: the largest change of d* when one point is left out). Bisection: d* lies between "
                 f"the largest diameter not passed and the smallest passed (tolerance {tol} um). "
                 f"Geometric limit of this cell (narrowest cylinder holding its area and volume): "
-                f"{fnum(limit)} um.\n\n")
+                f"{fnum(limit)} um")
+        dil = [r for r in rows if not math.isnan(r["limit_dilated"])]
+        if dil:
+            top = max(dil, key=lambda r: r["max_area"])
+            f.write(f"; at the largest area the leading cell reached in these runs, A/A0 {top['max_area']:.4f} "
+                    f"({fmt(top['p'])} Pa, d_c {fmt(top['d'])} um), {top['limit_dilated']:.3f} um "
+                    "(times.csv: each run's largest A/A0 of its leading cell and the limit at that area and "
+                    "volume; the membrane's area terms let it stretch)")
+        f.write(".\n\n")
         f.write("| p_in (Pa) | d* fit (um) | ± fit | loo | b | bracket (um) | runs | wall (h) | note |\n")
         f.write("|---|---|---|---|---|---|---|---|---|\n")
         for s in summary:
@@ -582,6 +638,11 @@ def plot(study, rows, summary, limit, versions, preset):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     foot = f"flowsolver {versions[0] if len(versions) == 1 else ' / '.join(versions) or '?'}; {preset} preset"
+    dil = [r for r in rows if not math.isnan(r["limit_dilated"])]
+    dilated = None
+    if dil:
+        top_run = max(dil, key=lambda r: r["max_area"])
+        dilated = (top_run["max_area"], top_run["limit_dilated"])
     fig, ax = plt.subplots(figsize=(7, 4.5))
     top = 0.0
     for k, s in enumerate(summary):
@@ -606,7 +667,8 @@ def plot(study, rows, summary, limit, versions, preset):
     if top > 0:
         ax.set_ylim(0, 2.0 * top)  # the fitted curves diverge: show the runs' range
     finish(plt, fig, ax, limit, "outlet time of the 1st RBC (ms)",
-           "S6: outlet time against stenosis diameter (dotted: fitted d*)", foot, os.path.join(study, "s6_times.png"))
+           "S6: outlet time against stenosis diameter (dotted: fitted d*)", foot, os.path.join(study, "s6_times.png"),
+           dilated)
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     style = {"passed": ("o", "tab:green"), "blocked": ("x", "tab:red"), "not passed by T_max": ("s", "tab:orange"),
@@ -616,13 +678,17 @@ def plot(study, rows, summary, limit, versions, preset):
         if pts:
             ax.scatter([x for x, _ in pts], [y for _, y in pts], marker=m, color=c, label=outcome, s=45)
     finish(plt, fig, ax, limit, "inlet pressure $p_{in}$ (Pa)", "S6: passed / blocked map", foot,
-           os.path.join(study, "s6_map.png"))
+           os.path.join(study, "s6_map.png"), dilated)
 
 
-def finish(plt, fig, ax, limit, ylabel, title, foot, path):
-    """The parts both S6 plots share: the geometric limit, the d_c axis, title, legend, footnote."""
+def finish(plt, fig, ax, limit, ylabel, title, foot, path, dilated=None):
+    """The parts both S6 plots share: the geometric limit (at rest, and at the largest area a
+    leading cell reached: dilated = (A/A0, limit) or None), the d_c axis, title, legend, footnote."""
     if not math.isnan(limit):
         ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
+    if dilated:
+        ax.axvline(dilated[1], color="0.45", ls="-.", lw=1,
+                   label=f"geometric limit at A/A0 {dilated[0]:.3f}: {dilated[1]:.2f} µm")
     ax.set_xlabel("stenosis diameter $d_c$ (µm)")
     ax.set_ylabel(ylabel)
     ax.set_title(title)

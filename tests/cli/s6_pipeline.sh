@@ -46,6 +46,9 @@ assert set(rows) == {"8.4", "2.8"}, rows
 assert rows["8.4"]["outcome"] == "passed" and 0.1 < float(rows["8.4"]["t_outlet_ms"]) < 0.314, rows["8.4"]
 assert rows["2.8"]["outcome"] in ("blocked", "not passed by T_max"), rows["2.8"]
 assert all(float(r["wall_s"]) > 0 for r in rows.values()), rows
+# each run's largest area of its leading cell and the passage limit at it, from its cells.h5
+assert all(0.98 < float(r["max_area_ratio"]) < 1.2 and 2.0 < float(r["passage_limit_dilated_um"]) < 2.8
+           for r in rows.values()), rows
 import tomllib
 for d in ("8.4", "2.8"):  # each run's resolved scene: its diameter, and the background pressure p_in
     sc = tomllib.load(open(f"{study}/p_350/d_{d}/scene.toml", "rb"))

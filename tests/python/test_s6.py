@@ -170,7 +170,7 @@ class Bisection(unittest.TestCase):
         self.assertEqual(s6.bracket({8.4: True, 4.4: False, 3.6: True, 2.8: False}), (2.8, 3.6))
 
 
-def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_time=None):
+def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_time=None, cells=None):
     import h5py
     out = s6.run_dir(study, p, d)
     os.makedirs(out)
@@ -184,10 +184,63 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_tim
         ev.attrs["outcome"] = outcome
         ev.attrs["passage_limit_diameter_um"] = 2.724
         ev["t_outlet"] = np.array([t_outlet, -1.0])
+        if cells is not None:  # {"cell": [...], "area_ratio": [...], "V_over_Vrest": [...], "V_rest": V}
+            h.attrs["V_rest_um3"] = cells["V_rest"]
+            g = h.create_group("cells")
+            for k in ("cell", "area_ratio", "V_over_Vrest"):
+                g[k] = np.array(cells[k], dtype=float)
     with open(os.path.join(out, "scene.toml"), "w") as f:  # as flowsolver resolves it (a part)
         f.write(f"[drive]\ninlet_pressure = {float(p)}\n\n[sph]\nbackground_pressure = {float(p)}\ndp = 0.5\n")
         if end_time is not None:
             f.write(f"\n[run]\nend_time = {end_time}\n")
+
+
+class PassageLimit(unittest.TestCase):
+    def test_capsule_and_sphere(self):
+        r, L = 1.3, 10.0
+        A, V = 2 * math.pi * r * L + 4 * math.pi * r * r, math.pi * r * r * L + 4 / 3 * math.pi * r ** 3
+        self.assertAlmostEqual(s6.passage_limit(A, V), 2 * r, delta=1e-9)
+        R = 2.0
+        self.assertAlmostEqual(s6.passage_limit(4 * math.pi * R * R * (1 + 1e-13), 4 / 3 * math.pi * R ** 3), 2 * R, delta=1e-5)
+        self.assertAlmostEqual(s6.passage_limit(120.139, 76.526), 2.724, delta=0.001)  # the quick cell (README)
+        with self.assertRaises(ValueError):
+            s6.passage_limit(4 * math.pi * R * R * 0.99, 4 / 3 * math.pi * R ** 3)  # less area than its sphere
+        # more area lowers the limit; less volume too
+        self.assertLess(s6.passage_limit(120.139 * 1.055, 76.526), s6.passage_limit(120.139, 76.526))
+        self.assertLess(s6.passage_limit(120.139, 76.526 * 0.99), s6.passage_limit(120.139, 76.526))
+
+    def test_leading_cells_largest_dilation_from_a_run(self):
+        a0, v_rest = 120.139, 76.526
+        limit0 = s6.passage_limit(a0, v_rest)
+        with tempfile.TemporaryDirectory() as study:
+            write_run(study, 1000, 3.8, "passed", 2.3,
+                      cells={"cell": [1, 2, 1, 2, 1], "area_ratio": [1.0, 1.2, 1.05, 1.3, 1.01],
+                             "V_over_Vrest": [1.0, 1.0, 0.99, 1.0, 1.0], "V_rest": v_rest})
+            import h5py
+            with h5py.File(os.path.join(s6.run_dir(study, 1000, 3.8), "cells.h5"), "r") as h:
+                area, vol, lim = s6.dilation(h, limit0)
+            self.assertEqual((area, vol), (1.05, 0.99))  # cell 1's largest, not cell 2's
+            self.assertAlmostEqual(lim, s6.passage_limit(a0 * 1.05, v_rest * 0.99), delta=1e-9)
+            r = s6.read_run(study, 1000, 3.8)  # the events' limit is 2.724 (write_run)
+            self.assertAlmostEqual(r["max_area"], 1.05)
+            s6.report(study, [1000], 0.1, "test")
+            import csv
+            with open(os.path.join(study, "times.csv")) as f:
+                row = next(csv.DictReader(f))
+            self.assertEqual(row["max_area_ratio"], "1.0500")
+            self.assertAlmostEqual(float(row["passage_limit_dilated_um"]), r["limit_dilated"], delta=6e-4)
+            self.assertLess(r["limit_dilated"], 2.724)
+            md = open(os.path.join(study, "critical_diameter.md")).read()
+            self.assertIn("A/A0 1.0500 (1000 Pa, d_c 3.8 um)", md)
+            # the report's times.csv reads back as an earlier report, its new columns with it
+            prev = s6.read_previous(os.path.join(study, "times.csv"))
+            self.assertAlmostEqual(prev[1000.0][0]["max_area"], 1.05)
+
+    def test_a_run_without_cell_series_has_no_dilation(self):
+        with tempfile.TemporaryDirectory() as study:
+            write_run(study, 1000, 5.2, "passed", 1.0)
+            r = s6.read_run(study, 1000, 5.2)
+            self.assertTrue(math.isnan(r["max_area"]) and math.isnan(r["limit_dilated"]))
 
 
 class PressureScaling(unittest.TestCase):
