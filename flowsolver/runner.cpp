@@ -225,9 +225,12 @@ void Runner::sample() {
                  solver_->params().visc, series_.viscous_bound.back(), solver_->time / ms);
   }
   if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms);
-  const double si = scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
-                                                                : 0.1 * scene_.cfg.real("run.output_interval") * ms;
-  next_sample_ = next_on_grid(solver_->time, si);
+  next_sample_ = next_on_grid(solver_->time, sample_interval());
+}
+
+double Runner::sample_interval() const {
+  return scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
+                                                    : 0.1 * scene_.cfg.real("run.output_interval") * ms;
 }
 
 void Runner::write_series() {
@@ -315,6 +318,12 @@ RunStatus Runner::run() {
   const double progress_s = cfg.real("run.progress_interval");
   const std::string ckpath = (fs::path(dir_) / "checkpoint.h5").string();
   if (ck > 0 && next_checkpoint_ <= solver_->time) next_checkpoint_ = solver_->time + ck;
+  // A run resumed with a shorter run.output_interval or run.series_interval (--resume --set):
+  // the next output and sample on the new grid, not at the stored times of the old one. With
+  // the intervals unchanged the new grid gives the stored times again (a plain continuation is
+  // unchanged); a fresh run's are 0 (outputs at t = 0).
+  next_output_ = std::min(next_output_, next_on_grid(solver_->time, cfg.real("run.output_interval") * ms));
+  next_sample_ = std::min(next_sample_, next_on_grid(solver_->time, sample_interval()));
   size_t fluid = 0;
   for (size_t i = 0; i < particles_.size(); ++i) fluid += !particles_.is_wall(i);
   using clock = std::chrono::steady_clock;

@@ -109,6 +109,35 @@ TEST_P(Checkpoint, ResumeIsBitForBit) {
 INSTANTIATE_TEST_SUITE_P(Precision, Checkpoint, ::testing::Values("mixed", "double"),
                          [](const auto& info) { return info.param; });
 
+// A run resumed with a shorter run.output_interval (--resume --set, e.g. to look at the last
+// steps before an instability in detail) writes its outputs on the new grid from the resume on,
+// not from the next output time the checkpoint stored for the old interval.
+TEST(CheckpointResume, ShorterOutputIntervalTakesEffectAtOnce) {
+  omp_set_num_threads(1);
+  std::ostringstream log;
+  const std::string d = tmpdir("ck_interval");
+  flow::Runner b(scene({"geometry.type=channel", "channel.length=6", "channel.height=5", "channel.width=5",
+                        "channel.plate_velocity=0.01", "sph.dp=0.5", "drive.inlet_pressure=2.0", "run.vtk=true",
+                        "run.checkpoint_interval=0", "run.end_time=1.0", "run.output_interval=1.0", "run.max_steps=40",
+                        "run.output_dir=" + d}),
+                 log);
+  ASSERT_EQ(b.run(), flow::RunStatus::finished);
+  const double t_b = b.solver().time;                 // us; the next output would be at 1 ms
+  const double step_ms = t_b / 40 / 1000.0;
+  const std::string every = std::to_string(5 * step_ms);  // an output every 5 steps
+  auto cp = flow::Runner::resume(d + "/checkpoint.h5",
+                                 {"run.output_interval=" + every, "run.max_steps=60", "run.output_dir=" + d}, log);
+  const size_t samples = cp->series().time.size();
+  ASSERT_EQ(cp->run(), flow::RunStatus::finished);
+  size_t vtu = 0;
+  for (const auto& e : std::filesystem::directory_iterator(d))
+    vtu += e.path().extension() == ".vtu" && e.path().filename().string().rfind("particles_", 0) == 0;
+  // 20 steps at one output per 5 steps: 4 outputs (+ 1 at the end), and samples at a tenth of that
+  EXPECT_GE(vtu, 1u + 4u);  // the one at t = 0, then the resumed run's
+  EXPECT_GE(cp->series().time.size(), samples + 15u);
+  omp_set_num_threads(omp_get_num_procs());
+}
+
 namespace {
 double total_mass(const sph::ParticleSet& p) {
   double m = 0;
