@@ -169,17 +169,17 @@ long CellMonitor::wrong_side_count(const sph::ParticleSet& p, size_t c, const Po
   const auto& cells = *scene_.cells;
   WallSurface ws{x, cells.file().topo.triangles, std::vector<std::uint8_t>(cells.file().topo.triangles.size(), 0)};
   const SurfaceQuery q(ws);
-  const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
+  const Eigen::Vector3d lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff(), mid = 0.5 * (lo + hi);
   long n = 0;
   for (size_t i = 0; i < p.size(); ++i) {
     const auto s = static_cast<sph::Species>(p.species[i]);
     const bool own_cyt = s == sph::Species::cytoplasm && p.cell[i] == static_cast<std::int32_t>(c);
     // plasma and the other cells' cytoplasm belong outside, this cell's cytoplasm inside
     if (s != sph::Species::plasma && s != sph::Species::cytoplasm) continue;
-    // unwrap next to the cell
-    const double px = x(0, 0) + scene_.box.wrap_delta(0, p.x[i] - x(0, 0));
-    const double py = x(1, 0) + scene_.box.wrap_delta(1, p.y[i] - x(1, 0));
-    const double pz = x(2, 0) + scene_.box.wrap_delta(2, p.z[i] - x(2, 0));
+    // unwrap next to the middle of the cell's box (exact for a cell shorter than the period)
+    const double px = mid(0) + scene_.box.wrap_delta(0, p.x[i] - mid(0));
+    const double py = mid(1) + scene_.box.wrap_delta(1, p.y[i] - mid(1));
+    const double pz = mid(2) + scene_.box.wrap_delta(2, p.z[i] - mid(2));
     const bool in_box = px >= lo(0) && px <= hi(0) && py >= lo(1) && py <= hi(1) && pz >= lo(2) && pz <= hi(2);
     if (own_cyt) n += !in_box || !q.inside(px, py, pz);
     else if (in_box) n += q.inside(px, py, pz);

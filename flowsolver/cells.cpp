@@ -1,6 +1,7 @@
 #include "cells.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -30,6 +31,26 @@ Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
   }
   nodes_.resize(place_.size());
   rest_volume_ = enclosed_volume(file_.topo, file_.rest);
+  // the unwrap order of positions(): every node but 0, breadth first along the edges, with the
+  // node it is reached from (the surface is closed and connected: Topology::from_triangles)
+  std::vector<std::vector<int>> adj(static_cast<size_t>(file_.topo.num_nodes));
+  for (const auto& e : file_.topo.edges) {
+    adj[static_cast<size_t>(e[0])].push_back(e[1]);
+    adj[static_cast<size_t>(e[1])].push_back(e[0]);
+  }
+  std::vector<char> seen(adj.size(), 0);
+  std::vector<int> queue{0};
+  seen[0] = 1;
+  for (size_t q = 0; q < queue.size(); ++q)
+    for (int m : adj[static_cast<size_t>(queue[q])])
+      if (!seen[static_cast<size_t>(m)]) {
+        seen[static_cast<size_t>(m)] = 1;
+        queue.push_back(m);
+        unwrap_.emplace_back(m, queue[q]);
+      }
+  if (unwrap_.size() + 1 != adj.size())
+    throw std::invalid_argument("membrane mesh: " + std::to_string(adj.size() - 1 - unwrap_.size()) +
+                                " nodes are not connected to node 0 by edges");
 }
 
 std::vector<Points> Cells::placed_shapes() const {
@@ -167,13 +188,29 @@ void Cells::reindex(const sph::ParticleSet& p) {
 Points Cells::positions(const sph::ParticleSet& p, const sph::Box& box, size_t c) const {
   const auto& ids = nodes_[c];
   Points x(3, static_cast<long>(ids.size()));
-  const auto i0 = static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[0])]);
-  for (size_t n = 0; n < ids.size(); ++n) {
-    const auto i = static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[n])]);
-    // unwrapped relative to the first node, so a cell straddling x = 0 / L stays whole
-    x(0, static_cast<long>(n)) = p.x[i0] + box.wrap_delta(0, p.x[i] - p.x[i0]);
-    x(1, static_cast<long>(n)) = p.y[i0] + box.wrap_delta(1, p.y[i] - p.y[i0]);
-    x(2, static_cast<long>(n)) = p.z[i0] + box.wrap_delta(2, p.z[i] - p.z[i0]);
+  const auto index = [&](int n) { return static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[static_cast<size_t>(n)])]); };
+  // Unwrapped across periodic boundaries along the mesh's edges, each node next to the node it
+  // was reached from (unwrap_, breadth first from node 0): exact while every edge is shorter than
+  // half the period, whatever the cell's length. (Unwrapping each node next to node 0 broke a
+  // cell stretched beyond half the period: its far end jumped by one period, and the membrane
+  // forces of triangles 30 um across blew the run up; README, Cells.)
+  // A node's position is its particle's plus a whole number of periods (none where the cell
+  // does not straddle a boundary: the particles' own coordinates).
+  const std::array<const std::vector<double>*, 3> px = {&p.x, &p.y, &p.z};
+  const size_t i0 = index(0);
+  x.col(0) << p.x[i0], p.y[i0], p.z[i0];
+  for (const auto& [n, from] : unwrap_) {
+    const size_t i = index(n), j = index(from);
+    const auto ln = static_cast<long>(n), lf = static_cast<long>(from);
+    for (int a = 0; a < 3; ++a) {
+      const double xi = (*px[static_cast<size_t>(a)])[i], xj = (*px[static_cast<size_t>(a)])[j];
+      if (!box.periodic[static_cast<size_t>(a)]) {
+        x(a, ln) = xi;
+        continue;
+      }
+      const double L = box.length(a), u = x(a, lf) + box.wrap_delta(a, xi - xj);
+      x(a, ln) = xi + L * std::round((u - xi) / L);
+    }
   }
   return x;
 }

@@ -5,6 +5,7 @@
 // within a clearance of each membrane.
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geometry.hpp"
@@ -85,6 +86,7 @@ class Cells {
   std::vector<std::unique_ptr<Membrane>> membranes_;  // one per cell (its own K_B scale)
   std::vector<std::vector<std::int64_t>> nodes_;  // per cell: particle ids in mesh order
   std::vector<std::int64_t> index_of_id_;
+  std::vector<std::pair<int, int>> unwrap_;  // (node, the node it is unwrapped next to), breadth first
   std::vector<Points> work_x_, work_f_;  // per cell: node positions and forces of the last step
   double rest_volume_ = 0;
   double coupling_K_ = 0;

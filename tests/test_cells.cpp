@@ -172,6 +172,43 @@ TEST(Cells, DrivenCellMovesAndDeforms) {
   EXPECT_EQ(wrong, 0);
 }
 
+// A cell stretched beyond half the period (a tongue in a long narrow section: the 15 um cell of
+// README, Cells, in a 30 um capillary) and straddling the periodic boundary stays whole: each
+// node is unwrapped next to its mesh neighbour, not next to node 0 (which moved the far end by
+// one period and blew up the membrane forces).
+TEST(Cells, PositionsStayWholeBeyondHalfThePeriod) {
+  std::ostringstream log;
+  flow::Runner r(scene(tube(tmpdir("unwrap"))), log);  // periodic along x, L = 16 um
+  const auto& cells = *r.scene().cells;
+  const auto& box = r.scene().box;
+  ASSERT_TRUE(box.periodic[0]);
+  const double L = box.length(0);
+  sph::ParticleSet p = r.particles();
+  const Points rest = cells.positions(p, box, 0);
+  // each node moved to x = 10 um + 3 x its distance from node 0 (edges at most 3x longer):
+  // the far side 12 um from node 0, more than L / 2, and across the boundary at 16
+  Points truth = rest;
+  for (long n = 0; n < rest.cols(); ++n) {
+    truth(0, n) = 10.0 + 3.0 * (rest.col(n) - rest.col(0)).norm();
+    const size_t i = cells.index_of(0, static_cast<int>(n));
+    p.x[i] = box.wrap_position(0, truth(0, n));
+  }
+  ASSERT_GT(truth.row(0).maxCoeff() - truth.row(0).minCoeff(), 0.5 * L + 3);
+  const Points x = cells.positions(p, box, 0);
+  const double shift = x(0, 0) - truth(0, 0);
+  EXPECT_NEAR(std::remainder(shift, L), 0.0, 1e-9);  // one whole number of periods for every node
+  double worst = 0;
+  for (long n = 0; n < x.cols(); ++n)
+    worst = std::max({worst, std::abs(x(0, n) - truth(0, n) - shift), std::abs(x(1, n) - truth(1, n)),
+                      std::abs(x(2, n) - truth(2, n))});
+  EXPECT_LT(worst, 1e-9);
+  // the membrane sees the stretched shape: its area 1.5x along one direction, not 30 um triangles
+  const double a = cells.membrane(0).energies(x).get("stretching");
+  EXPECT_TRUE(std::isfinite(a));
+  Points t = truth;
+  EXPECT_NEAR(a, cells.membrane(0).energies(t).get("stretching"), 1e-9 * std::abs(a));
+}
+
 // Checkpoints carry the cells: N steps + resume + N steps == 2N steps, bit for bit, one thread.
 // Cells placed by a list of centres and axes, each with its own bending scale (S4).
 TEST(Cells, ListPlacementWithPerCellBendingScale) {
