@@ -186,9 +186,7 @@ void Cells::reindex(const sph::ParticleSet& p) {
 }
 
 Points Cells::positions(const sph::ParticleSet& p, const sph::Box& box, size_t c) const {
-  const auto& ids = nodes_[c];
-  Points x(3, static_cast<long>(ids.size()));
-  const auto index = [&](int n) { return static_cast<size_t>(index_of_id_[static_cast<size_t>(ids[static_cast<size_t>(n)])]); };
+  Points x(3, static_cast<long>(nodes_[c].size()));
   // Unwrapped across periodic boundaries along the mesh's edges, each node next to the node it
   // was reached from (unwrap_, breadth first from node 0): exact while every edge is shorter than
   // half the period, whatever the cell's length. (Unwrapping each node next to node 0 broke a
@@ -197,10 +195,10 @@ Points Cells::positions(const sph::ParticleSet& p, const sph::Box& box, size_t c
   // A node's position is its particle's plus a whole number of periods (none where the cell
   // does not straddle a boundary: the particles' own coordinates).
   const std::array<const std::vector<double>*, 3> px = {&p.x, &p.y, &p.z};
-  const size_t i0 = index(0);
+  const size_t i0 = index_of(c, 0);
   x.col(0) << p.x[i0], p.y[i0], p.z[i0];
   for (const auto& [n, from] : unwrap_) {
-    const size_t i = index(n), j = index(from);
+    const size_t i = index_of(c, n), j = index_of(c, from);
     const auto ln = static_cast<long>(n), lf = static_cast<long>(from);
     for (int a = 0; a < 3; ++a) {
       const double xi = (*px[static_cast<size_t>(a)])[i], xj = (*px[static_cast<size_t>(a)])[j];
