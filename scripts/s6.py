@@ -560,6 +560,10 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
     limits = [r["limit"] for r in rows if not math.isnan(r["limit"])]
     limit = limits[0] if limits else float("nan")
 
+    # the run whose leading cell stretched most: its area and the passage limit there (the .md, the plots)
+    dil = [r for r in rows if not math.isnan(r["limit_dilated"])]
+    top = max(dil, key=lambda r: r["max_area"]) if dil else None
+
     os.makedirs(study, exist_ok=True)
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
@@ -585,9 +589,7 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                 f"the largest diameter not passed and the smallest passed (tolerance {tol} um). "
                 f"Geometric limit of this cell (narrowest cylinder holding its area and volume): "
                 f"{fnum(limit)} um")
-        dil = [r for r in rows if not math.isnan(r["limit_dilated"])]
-        if dil:
-            top = max(dil, key=lambda r: r["max_area"])
+        if top:
             f.write(f"; at the largest area the leading cell reached in these runs, A/A0 {top['max_area']:.4f} "
                     f"({fmt(top['p'])} Pa, d_c {fmt(top['d'])} um), {top['limit_dilated']:.3f} um "
                     "(times.csv: each run's largest A/A0 of its leading cell and the limit at that area and "
@@ -629,20 +631,16 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                 cells = [fnum(t.get(p), ".4f") or "-" for p in ps]
                 ratios = [fnum(t[p] / t[p_ref], ".3f") if p in t else "-" for p in ps[1:]]
                 f.write(f"| {fmt(d)} | " + " | ".join(cells) + " | " + " | ".join(ratios) + " |\n")
-    plot(study, rows, summary, limit, versions, preset)
+    plot(study, rows, summary, limit, versions, preset, top)
     print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")
 
 
-def plot(study, rows, summary, limit, versions, preset):
+def plot(study, rows, summary, limit, versions, preset, top=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     foot = f"flowsolver {versions[0] if len(versions) == 1 else ' / '.join(versions) or '?'}; {preset} preset"
-    dil = [r for r in rows if not math.isnan(r["limit_dilated"])]
-    dilated = None
-    if dil:
-        top_run = max(dil, key=lambda r: r["max_area"])
-        dilated = (top_run["max_area"], top_run["limit_dilated"])
+    dilated = (top["max_area"], top["limit_dilated"]) if top else None
     fig, ax = plt.subplots(figsize=(7, 4.5))
     top = 0.0
     for k, s in enumerate(summary):
