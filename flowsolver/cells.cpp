@@ -24,9 +24,18 @@ Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
         << "the membrane file's K_B, got " << k;
       throw std::invalid_argument(s.str());
     }
+    const double a = place_[c].area_scale;
+    if (!(a > 0) || !std::isfinite(a)) {
+      std::ostringstream s;
+      s << "cell " << c + 1 << ": area scale (cells.area_scale) must be a positive factor on "
+        << "the membrane file's K_a and K_A, got " << a;
+      throw std::invalid_argument(s.str());
+    }
     if (!(place_[c].axis.norm() > 0)) throw std::invalid_argument("cell " + std::to_string(c + 1) + ": axis must not be zero");
     MembraneModuli m = file_.moduli;
     m.K_B *= k;  // kappa = c K_B scales alike
+    m.K_a *= a;
+    m.K_A *= a;
     membranes_.push_back(std::make_unique<Membrane>(topo_, file_.ref, m));
   }
   nodes_.resize(place_.size());

@@ -19,7 +19,8 @@ namespace rbc::flow {
 struct CellPlacement {
   Eigen::Vector3d center;
   Eigen::Vector3d axis;   // direction the rest shape's symmetry axis is turned to
-  double kb_scale = 1.0;  // factor on the membrane file's K_B (and kappa) for this cell
+  double kb_scale = 1.0;    // factor on the membrane file's K_B (and kappa) for this cell
+  double area_scale = 1.0;  // factor on the membrane file's area moduli K_a and K_A for this cell
 };
 
 struct CellSeedParams {

@@ -100,6 +100,9 @@ const config::Schema& schema() {
     s.add({"cells.center_x", Type::real, -1.0, "um", "Single cell: x of the centre (negative: middle of the domain).", {}, {}});
     s.add({"cells.axis", Type::string, std::string("x"), "", "Direction of the cells' symmetry axis.", {}, {"x", "y", "z"}});
     s.add({"cells.kb_scale", Type::real, 1.0, "", "Factor on the membrane file's bending constant K_B (S4).", {}, {}});
+    s.add({"cells.area_scale", Type::real, 1.0, "",
+           "Factor on the membrane file's area moduli K_a and K_A, every cell (1: the published moduli; README, Cells: area).",
+           {}, {}});
     real("cells.clearance", 0.0, "",
          "Plasma and cytoplasm are kept this many dp away from a membrane (0: chosen per cell so that its "
          "cytoplasm count x dp^3 equals V_rest minus the membrane's inner half-shell).", non_negative());
@@ -389,6 +392,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
                                   std::to_string(pl.size()) + " cells");
       for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
     }
+    for (auto& c : pl) c.area_scale = cfg.real("cells.area_scale");
     sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
     sc.cells->set_volume_coupling(cfg.real("cells.volume_coupling") * S[int(Species::cytoplasm)].rho0 * p.c * p.c);
     if (seed) {

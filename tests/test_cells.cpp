@@ -126,6 +126,9 @@ TEST(Cells, BadPlacementAndInputsAreRefused) {
   v = tube(tmpdir("bad3"));
   v.push_back("cells.kb_scale=0");
   expect_msg(v, "cells.kb_scale");
+  v = tube(tmpdir("bad3a"));
+  v.push_back("cells.area_scale=-1");
+  expect_msg(v, "cell 1: area scale (cells.area_scale) must be a positive factor");
   v = tube(tmpdir("bad3b"));
   v.push_back("cells.layout=list");
   v.push_back("cells.centers=4 0 0; 12 0 0");
@@ -241,6 +244,31 @@ TEST(Cells, ListPlacementWithPerCellBendingScale) {
     EXPECT_DOUBLE_EQ(d1.get(n), d0.get(n)) << n;
   }
   EXPECT_NEAR(d1.total - d0.total, 9 * d0.get("bending"), 1e-9 * d1.total);
+}
+
+// cells.area_scale multiplies both area moduli (K_a, K_A) of every cell and nothing else: on a
+// deformed shape (stretched 20 % along x: area about 9 % above A0) the local and global area
+// energies are the factor times the unscaled cell's, every other term the same.
+TEST(Cells, AreaScaleMultipliesBothAreaModuli) {
+  std::ostringstream log;
+  auto v = tube(tmpdir("area1"));
+  flow::Runner r1(scene(v), log);
+  v = tube(tmpdir("area10"));
+  v.push_back("cells.area_scale=10");
+  flow::Runner r10(scene(v), log);
+  const auto x = r1.scene().cells->positions(r1.particles(), r1.scene().box, 0);
+  Points d = x;
+  const Eigen::Vector3d c = centroid(x);
+  for (long i = 0; i < d.cols(); ++i) d(0, i) = c(0) + 1.2 * (d(0, i) - c(0));
+  const auto e1 = r1.scene().cells->membrane(0).energies(d), e10 = r10.scene().cells->membrane(0).energies(d);
+  ASSERT_GT(e1.get("global_area"), 0.0);
+  ASSERT_GT(e1.get("local_area"), 0.0);
+  for (const auto& n : e1.names) {
+    if (n == "global_area" || n == "local_area")
+      EXPECT_NEAR(e10.get(n) / e1.get(n), 10.0, 1e-9) << n;
+    else
+      EXPECT_DOUBLE_EQ(e10.get(n), e1.get(n)) << n;
+  }
 }
 
 // Issue #13, item 2: also where the seeding adjusts dp to the periodic length (16.1 um: dp 0.5
