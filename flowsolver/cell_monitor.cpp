@@ -339,6 +339,7 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
       f.attr("scene", scene_.cfg.to_toml());
       f.attr("V_rest_um3", cells.rest_volume());
       f.attr("V0_um3", cells.file().ref.V0);
+      f.attr("A0_um2", cells.file().ref.A0);
       if (scene_.channel) {  // S1: strain = shear rate x time
         f.attr("shear_rate_per_s", scene_.shear_rate() * 1e6);
         f.attr("shear_stress_Pa", scene_.shear_rate() * scene_.sph.species[0].mu / Pa);

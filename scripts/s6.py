@@ -138,7 +138,8 @@ def passage_limit(area, volume):
 
 def dilation(h, limit0):
     """The leading cell's largest A/A0 over the run, the V/V_rest at that sample, and the passage
-    limit at that area and volume (um); A0 follows from the limit at rest, limit0, and V_rest:
+    limit at that area and volume (um); A0 is the file's A0_um2 or, in files of flowsolvers
+    before it was written, follows from the limit at rest, limit0, and V_rest:
     A0 = 2 V_rest / r0 + 4/3 pi r0^2. NaNs where the run's cells.h5 lacks what this needs."""
     nan = (float("nan"),) * 3
     try:
@@ -153,7 +154,7 @@ def dilation(h, limit0):
         return nan
     k = int(np.argmax(ratio))
     r0 = 0.5 * limit0
-    a0 = 2 * v_rest / r0 + 4 / 3 * math.pi * r0 * r0
+    a0 = float(h.attrs["A0_um2"]) if "A0_um2" in h.attrs else 2 * v_rest / r0 + 4 / 3 * math.pi * r0 * r0
     try:
         return float(ratio[k]), float(vol[k]), passage_limit(a0 * ratio[k], v_rest * vol[k])
     except ValueError:

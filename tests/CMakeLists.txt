@@ -30,12 +30,12 @@ target_link_libraries(cell_volume_tests PRIVATE flowsolver_lib shapegen_lib GTes
 target_compile_definitions(cell_volume_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # S2 at the quick preset (label long: 40 minutes beside the rest of the suite on 2 cores, so
 # `make -C pipelines test` leaves it out; `make -C pipelines test-long` runs it).
-gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*" PROPERTIES LABELS long TIMEOUT 5400
+gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*:CellBlockedLong.*" PROPERTIES LABELS long TIMEOUT 5400
                      DISCOVERY_TIMEOUT 60)
 # Two-thread runs of several minutes: PROCESSORS 2 keeps ctest -j 2 from starting another test
 # beside them (4 threads on 2 cores made the stenosis test 8x slower in CI: 1500 s against
 # 177 s alone).
-gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*" PROPERTIES LABELS cells COST 5000 PROCESSORS 2
+gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*:CellBlockedLong.*" PROPERTIES LABELS cells COST 5000 PROCESSORS 2
                      DISCOVERY_TIMEOUT 60)
 add_executable(cells_tests test_cells.cpp)
 target_link_libraries(cells_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)

@@ -264,6 +264,28 @@ TEST(CellOutcome, NarrowNeckKeepsThePlasmaOutOfTheWall) {
   EXPECT_EQ(s.w.wrong, 0);
 }
 
+// Issue #9, the blocked test that holds: a cell that keeps its area cannot enter a tube narrower
+// than its passage limit (2.72 um for the quick cell) and longer than itself. With the published
+// area moduli (K_a + K_A = 5 mN/m) the cell plugging a 2.5 um section at 1000 Pa dilates by
+// ~12 % (README, Cells: the long 2.5 um section) and creeps in; with both moduli x 10
+// (cells.area_scale) the Laplace estimate is 1.25 %, the passage limit stays above 2.5 um, and
+// the cell must be declared blocked in front of a 14 um long 2.5 um section, keeping V and A,
+// no particle through its membrane, no node in the wall. Label long (minutes at 2 threads).
+TEST(CellBlockedLong, StiffAreaCellIsBlockedByALongNarrowSection) {
+  const Stenosis s = stenosis("long_blocked", 2.5, 1.875, 30, 17, 4, 1000, 7.0,
+                              {"capillary.narrow_length=14", "cells.area_scale=10", "cells.blocked_window=0.25",
+                               "sph.background_pressure=1000", "run.stop_when=first_cell_blocked_or_at_outlet"});
+  EXPECT_EQ(s.status, flow::RunStatus::finished) << s.message;
+  EXPECT_EQ(s.outcome, "blocked");
+  EXPECT_GT(s.t_blocked, 0);
+  EXPECT_LT(s.t_outlet, 0);
+  EXPECT_LE(s.w.V, 0.01);
+  EXPECT_LE(s.w.A, 0.02);
+  EXPECT_EQ(s.w.wrong, 0);
+  EXPECT_EQ(s.nodes_in_wall, 0);
+  EXPECT_LT(s.wall_depth, 0.02);
+}
+
 // Issue #9: S2 at the quick preset (five cells, d_c = 6.8 um, 1000 Pa) until the 1st cell's
 // centre is 10 um past the narrowest point: every cell keeps |V/V_rest - 1| <= 1 %, no particle
 // on the wrong side of a membrane, and the cells change the mean plasma density's drift by less

@@ -235,6 +235,12 @@ class PassageLimit(unittest.TestCase):
             # the report's times.csv reads back as an earlier report, its new columns with it
             prev = s6.read_previous(os.path.join(study, "times.csv"))
             self.assertAlmostEqual(prev[1000.0][0]["max_area"], 1.05)
+            # a cells.h5 that records A0 (A0_um2) is taken at its word, not derived from the limit
+            with h5py.File(os.path.join(s6.run_dir(study, 1000, 3.8), "cells.h5"), "r+") as h:
+                h.attrs["A0_um2"] = 125.0
+            with h5py.File(os.path.join(s6.run_dir(study, 1000, 3.8), "cells.h5"), "r") as h:
+                self.assertAlmostEqual(s6.dilation(h, limit0)[2], s6.passage_limit(125.0 * 1.05, v_rest * 0.99),
+                                       delta=1e-9)
 
     def test_a_run_without_cell_series_has_no_dilation(self):
         with tempfile.TemporaryDirectory() as study:
