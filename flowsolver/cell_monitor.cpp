@@ -59,6 +59,8 @@ const std::vector<CellColumn>& cell_columns() {
       CellColumn{"energy_total", "E_total_J", "J", [](const CellRow& r) { return r.energy.total / units::J; },
                  [](CellRow& r, double v) { r.energy.total = v * units::J; }},
       RBC_COLUMN("wrong_side", "wrong_side", "1", wrong_side),
+      RBC_COLUMN("wall_gap", "wall_gap_um", "um (smallest distance of a node to the wall surface; < 0: inside it)",
+                 wall_gap),
   };
   return c;
 }
@@ -187,7 +189,8 @@ long CellMonitor::wrong_side_count(const sph::ParticleSet& p, size_t c, const Po
   return n;
 }
 
-void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean) {
+void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean,
+                         const WallDistance* wall) {
   const auto& cells = *scene_.cells;
   const auto& topo = cells.file().topo;
   const double t = solver.time / ms;
@@ -240,6 +243,13 @@ void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, dou
     row.rear_depth = rear_depth(topo, x, Eigen::Vector3d::UnitX());
     row.energy = cells.membrane(c).energies(x);
     row.wrong_side = wrong_side_count(p, c, x);
+    if (wall) {
+      double gap = std::numeric_limits<double>::infinity();
+      for (long n = 0; n < x.cols(); ++n)
+        gap = std::min(gap, wall->eval(scene_.box.wrap_position(0, x(0, n)), scene_.box.wrap_position(1, x(1, n)),
+                                       scene_.box.wrap_position(2, x(2, n)), nullptr));
+      row.wall_gap = gap;
+    }
     rows_.push_back(std::move(row));
   }
   // the blocked test on the leading cell (capillaries and surfaces, not the shear channel)
@@ -468,24 +478,36 @@ void CellMonitor::load(const h5::Group& cg, const std::string& path) {
     std::string n;
     while (std::getline(ns, n, ',')) names.push_back(n);
   }
-  // a checkpoint of a version with other diagnostic columns cannot be continued column for column
+  // The stored rows' columns, by name: a checkpoint of an earlier version may lack columns added
+  // since (their values in the earlier rows keep CellRow's defaults: NaN for wall_gap); a column
+  // this version does not know cannot be continued.
   const std::string have = cg.attr_string("columns");
-  if (have != column_names())
-    throw io::IoError(path + ": /cells/rows holds the columns \"" + have + "\", this version writes \"" +
-                      column_names() + "\" (a checkpoint of another version; start the run again)");
+  const auto& cols = cell_columns();
+  std::vector<const CellColumn*> stored;
+  {
+    std::istringstream hs(have);
+    std::string n;
+    while (std::getline(hs, n, ',')) {
+      const auto it = std::find_if(cols.begin(), cols.end(), [&](const CellColumn& c) { return c.name == n; });
+      if (it == cols.end())
+        throw io::IoError(path + ": /cells/rows holds the columns \"" + have + "\", this version writes \"" +
+                          column_names() + "\" and does not know \"" + n +
+                          "\" (a checkpoint of another version; start the run again)");
+      stored.push_back(&*it);
+    }
+  }
   std::vector<size_t> rdims;
   const auto rows = cg.read_double("rows", &rdims);
-  const auto& cols = cell_columns();
-  const size_t w = cols.size() + names.size();
+  const size_t w = stored.size() + names.size();
   if (!rows.empty() && (rdims.size() != 2 || rdims[1] != w))
     throw io::IoError(path + ": /cells/rows is not " + std::to_string(w) + " values wide (" +
-                      std::to_string(cols.size()) + " columns and " + std::to_string(names.size()) + " energy terms)");
+                      std::to_string(stored.size()) + " columns and " + std::to_string(names.size()) + " energy terms)");
   rows_.clear();
   for (size_t k = 0; !names.empty() && k + w <= rows.size(); k += w) {
     CellRow row{};
-    for (size_t i = 0; i < cols.size(); ++i) cols[i].set(row, rows[k + i]);
+    for (size_t i = 0; i < stored.size(); ++i) stored[i]->set(row, rows[k + i]);
     row.energy.names = names;
-    for (size_t i = 0; i < names.size(); ++i) row.energy.values.push_back(rows[k + cols.size() + i] * J);
+    for (size_t i = 0; i < names.size(); ++i) row.energy.values.push_back(rows[k + stored.size() + i] * J);
     rows_.push_back(row);
   }
   pvd_ = vtk::pvd_from_string(cg.attr_string("pvd"));

@@ -3,6 +3,7 @@
 // cell's track along the capillary (crossing times interpolated between samples), the
 // blocked / passed decision on the leading cell, the stop rules that depend on cells, and the
 // membranes' VTK series. The runner owns one when the scene has cells.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "rbc/membrane.hpp"
 #include "rbc/vtk_writer.hpp"
 #include "scene.hpp"
+#include "wall_distance.hpp"
 
 namespace rbc::flow {
 
@@ -27,6 +29,9 @@ struct CellRow {  // per-cell diagnostics at one sample
   double rear_depth = 0;  // um, rbc::rear_depth along +x: > 0 rear face concave (parachute), < 0 convex (bullet)
   EnergyBreakdown energy;
   long wrong_side = 0;  // fluid particles on the wrong side of this membrane
+  // the smallest signed distance of the cell's nodes to the wall surface (um; < 0: a node inside
+  // the wall; NaN without walls, or in rows of a checkpoint of a version that did not write it)
+  double wall_gap = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct CellTrack {          // per cell, along its path
@@ -78,8 +83,9 @@ class BlockedTest {
 class CellMonitor {
  public:
   explicit CellMonitor(const Scene& scene);
-  // One sample of every cell at the current state; flow_rate_mean in um^3/ms.
-  void sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean);
+  // One sample of every cell at the current state; flow_rate_mean in um^3/ms; wall: the wall's
+  // signed distance (null: no walls).
+  void sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean, const WallDistance* wall);
   // True when run.stop_when (a cells rule) is met.
   bool stop() const;
   // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.

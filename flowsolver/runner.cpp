@@ -224,7 +224,7 @@ void Runner::sample() {
                  "the viscous step is not guaranteed stable (README, Time step)\n",
                  solver_->params().visc, series_.viscous_bound.back(), solver_->time / ms);
   }
-  if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms);
+  if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms, wall_distance_.get());
   next_sample_ = next_on_grid(solver_->time, sample_interval());
 }
 

@@ -43,6 +43,7 @@ std::vector<std::string> tube(const std::string& dir, double L, double x) {
 struct Worst {
   double V = 0, A = 0;  // largest |V/V_rest - 1|, |A/A0 - 1| over every sample
   long wrong = 0;
+  double gap = 1e300;   // smallest wall gap of a membrane node over every sample (um; < 0: in the wall)
 };
 Worst worst(const std::vector<flow::CellRow>& rows) {
   Worst w;
@@ -50,6 +51,7 @@ Worst worst(const std::vector<flow::CellRow>& rows) {
     w.V = std::max(w.V, std::abs(r.volume_rest_ratio - 1));
     w.A = std::max(w.A, std::abs(r.area_ratio - 1));
     w.wrong = std::max(w.wrong, r.wrong_side);
+    w.gap = std::min(w.gap, r.wall_gap);
   }
   return w;
 }
@@ -223,9 +225,9 @@ Stenosis stenosis(const std::string& name, double d_c, double R, double L, doubl
                    depth.empty() ? 0.0 : *std::max_element(depth.begin(), depth.end()), status, r.message()};
   std::printf("d_c %.1f um: %s (t_narrowest %.4f, t_outlet %.4f, t_blocked %.4f ms, v_ref %.4f m/s), worst "
               "|V/V_rest - 1| %.4f, |A/A0 - 1| %.4f, wrong side %ld, nodes in the wall %ld, deepest fluid particle "
-              "beyond the wall %.4f um\n",
+              "beyond the wall %.4f um, smallest wall gap of a node %.4f um\n",
               d_c, s.outcome.c_str(), s.t_narrowest, s.t_outlet, s.t_blocked, s.ref_speed / 1e3, s.w.V, s.w.A, s.w.wrong,
-              in_wall, s.wall_depth);
+              in_wall, s.wall_depth, s.w.gap);
   return s;
 }
 
@@ -247,6 +249,7 @@ TEST(CellOutcome, WideStenosisIsPassed) {
   EXPECT_LE(s.w.A, 0.03);
   EXPECT_EQ(s.w.wrong, 0);
   EXPECT_EQ(s.nodes_in_wall, 0);
+  EXPECT_GT(s.w.gap, 0.0);  // no node in the wall at any sample
 }
 
 // Issue #9, the wall penalty (README, SPH): one cell squeezing into an abrupt 2.5 um neck
@@ -261,6 +264,7 @@ TEST(CellOutcome, NarrowNeckKeepsThePlasmaOutOfTheWall) {
   EXPECT_LT(s.wall_depth, 0.02);
   EXPECT_GT(s.wall_depth, 0.0);  // the film does reach the surface: the penalty is what holds it
   EXPECT_EQ(s.nodes_in_wall, 0);
+  EXPECT_GT(s.w.gap, 0.0);  // no node in the wall at any sample
   EXPECT_EQ(s.w.wrong, 0);
 }
 
@@ -285,6 +289,7 @@ TEST(CellBlockedLong, CellIsBlockedByALongNarrowSection) {
   EXPECT_LE(s.w.A, 0.13);
   EXPECT_EQ(s.w.wrong, 0);
   EXPECT_EQ(s.nodes_in_wall, 0);
+  EXPECT_GT(s.w.gap, 0.0);  // no node in the wall at any sample
   EXPECT_LT(s.wall_depth, 0.02);
 }
 

@@ -4,6 +4,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -318,7 +319,8 @@ TEST(Cells, CheckpointRoundTripWithCells) {
   v.push_back("run.max_steps=5");
   flow::Runner m(scene(v), log);
   ASSERT_EQ(m.run(), flow::RunStatus::finished);
-  // a checkpoint whose diagnostic columns are another version's: refused, naming both lists
+  // a checkpoint whose diagnostic columns include one this version does not know: refused,
+  // naming both lists and the column
   {
     const std::string other = dm + "/other_columns.h5";
     fs::copy_file(dm + "/checkpoint.h5", other);
@@ -327,15 +329,56 @@ TEST(Cells, CheckpointRoundTripWithCells) {
     const hid_t g = H5Gopen2(f, "cells", H5P_DEFAULT);
     ASSERT_GE(g, 0);
     ASSERT_GE(H5Adelete(g, "columns"), 0);
-    h5::Location(g, other, "/cells").attr("columns", std::string("time,cell,DI"));
+    h5::Location(g, other, "/cells").attr("columns", std::string("time,cell,bogus"));
     H5Gclose(g);
     H5Fclose(f);
     try {
       flow::Runner::resume(other, {}, log);
       ADD_FAILURE() << "a checkpoint with other columns was accepted";
     } catch (const io::IoError& e) {
-      EXPECT_NE(std::string(e.what()).find("holds the columns \"time,cell,DI\""), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("holds the columns \"time,cell,bogus\""), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("does not know \"bogus\""), std::string::npos) << e.what();
     }
+  }
+  // a checkpoint of the version before the wall_gap column (its rows one value narrower, the
+  // columns attribute without it): continued; the earlier rows have no wall gap (NaN), the new
+  // ones have it (the disc's rim, its largest distance from the axis, to the tube's wall)
+  {
+    const std::string older = dm + "/older_columns.h5";
+    fs::copy_file(dm + "/checkpoint.h5", older);
+    const hid_t f = H5Fopen(older.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t g = H5Gopen2(f, "cells", H5P_DEFAULT);
+    ASSERT_GE(g, 0);
+    const h5::Location loc(g, older, "/cells");
+    std::string cols = loc.attr_string("columns");
+    const std::string gap = ",wall_gap";
+    ASSERT_NE(cols.find(gap), std::string::npos);
+    const size_t at = static_cast<size_t>(std::count(cols.begin(), cols.begin() + static_cast<long>(cols.find(gap)), ',')) + 1;
+    cols.erase(cols.find(gap), gap.size());
+    std::vector<size_t> dims;
+    const auto rows = loc.read_double("rows", &dims);
+    ASSERT_EQ(dims.size(), 2u);
+    std::vector<double> narrow;
+    for (size_t k = 0; k < dims[0]; ++k)
+      for (size_t i = 0; i < dims[1]; ++i)
+        if (i != at) narrow.push_back(rows[k * dims[1] + i]);
+    ASSERT_GE(H5Adelete(g, "columns"), 0);
+    ASSERT_GE(H5Ldelete(g, "rows", H5P_DEFAULT), 0);
+    loc.attr("columns", cols);
+    loc.write("rows", narrow, dims[1] - 1, "cells.h5 units");
+    H5Gclose(g);
+    H5Fclose(f);
+    auto c = flow::Runner::resume(older, {"run.max_steps=10", "run.output_dir=" + tmpdir("ckold")}, log);
+    ASSERT_EQ(c->run(), flow::RunStatus::finished);
+    const auto& rs = c->cell_rows();
+    ASSERT_GT(rs.size(), dims[0]);
+    for (size_t k = 0; k < dims[0]; ++k) EXPECT_TRUE(std::isnan(rs[k].wall_gap)) << k;
+    // the disc's rim (about 3.9 um from the axis) to the wall of the 5 um tube: 5 - max r
+    const auto x = c->scene().cells->positions(c->particles(), c->scene().box, 0);
+    const double r_max = (x.row(1).array().square() + x.row(2).array().square()).sqrt().maxCoeff();
+    EXPECT_GT(r_max, 3.5);
+    EXPECT_NEAR(rs.back().wall_gap, 5.0 - r_max, 1e-9);
   }
   std::ofstream(copy, std::ios::app) << ' ';
   try {
