@@ -161,12 +161,24 @@ def dilation(h, limit0):
         return nan
 
 
+def wall_gap(h):
+    """The thinnest plasma film of the run: the smallest distance of any cell's membrane nodes to
+    the wall over every sample (um; cells.h5 column wall_gap). NaN where the run's cells.h5 is of
+    a flowsolver before it (or its earlier rows: those are NaN and left out)."""
+    try:
+        g = np.asarray(h["cells"]["wall_gap"], dtype=float)
+    except KeyError:
+        return float("nan")
+    g = g[np.isfinite(g)]
+    return float(g.min()) if g.size else float("nan")
+
+
 def read_run(study, p, d):
     """A run's outcome, outlet time (ms), wall seconds, version and passage limit."""
     out = run_dir(study, p, d)
     r = {"p": float(p), "d": float(d), "dir": out, "outcome": "missing", "t_outlet": float("nan"),
          "wall_s": float("nan"), "version": "", "limit": float("nan"), "p_b": float("nan"), "t_max": float("nan"),
-         "source": "", "max_area": float("nan"), "limit_dilated": float("nan")}
+         "source": "", "max_area": float("nan"), "limit_dilated": float("nan"), "wall_gap": float("nan")}
     done = os.path.join(out, "done")
     if not os.path.exists(done):
         return r
@@ -200,6 +212,7 @@ def read_run(study, p, d):
             if "passage_limit_diameter_um" in ev.attrs:
                 r["limit"] = float(ev.attrs["passage_limit_diameter_um"])
                 r["max_area"], _, r["limit_dilated"] = dilation(h, r["limit"])
+            r["wall_gap"] = wall_gap(h)
     except (OSError, KeyError) as e:
         raise SystemExit(f"s6: {path}: cannot read the run's events ({e}); remove {done} to run it again")
     if r["outcome"] not in ("passed",) + NOT_PASSED:
@@ -261,7 +274,7 @@ def read_previous(path):
         raise SystemExit(f"s6: {path}: cannot read the earlier report ({e})")
     if not table or table[0][:len(PREVIOUS_COLUMNS)] != PREVIOUS_COLUMNS:
         raise SystemExit(f"s6: {path} line 1: expected the times.csv header "
-                         f"{','.join(PREVIOUS_COLUMNS)}[,max_area_ratio,passage_limit_dilated_um][,source], got '{','.join(table[0]) if table else ''}'")
+                         f"{','.join(PREVIOUS_COLUMNS)}[,max_area_ratio,passage_limit_dilated_um][,min_wall_gap_um][,source], got '{','.join(table[0]) if table else ''}'")
     header = table[0]
     root = os.path.dirname(HERE)  # a file in the repository (docs/s6-*/times.csv) is named from its root
     shown = os.path.relpath(os.path.abspath(path), root)
@@ -275,7 +288,7 @@ def read_previous(path):
             raise SystemExit(f"s6: {path} line {n}: expected {len(header)} columns, got {len(fields)}")
         row = dict(zip(header, fields))
 
-        def num(col, required):
+        def num(col, required, signed=False):
             v = row[col].strip()
             if not v and not required:
                 return float("nan")
@@ -283,8 +296,9 @@ def read_previous(path):
                 x = float(v)
             except ValueError:
                 x = float("nan")
-            if not math.isfinite(x) or x < 0 or (required and x == 0):
-                bad(n, col, "a finite positive number" if required else "empty or a finite number >= 0", v)
+            if not math.isfinite(x) or (x < 0 and not signed) or (required and x == 0):
+                bad(n, col, "a finite positive number" if required else
+                    "empty or a finite number" + ("" if signed else " >= 0"), v)
             return x
 
         outcome = row["outcome"].strip()
@@ -298,7 +312,8 @@ def read_previous(path):
              "t_max": num("t_max_ms", False), "source": row.get("source", "").strip(),
              "max_area": num("max_area_ratio", False) if "max_area_ratio" in row else float("nan"),
              "limit_dilated": (num("passage_limit_dilated_um", False) if "passage_limit_dilated_um" in row
-                               else float("nan"))}
+                               else float("nan")),
+             "wall_gap": num("min_wall_gap_um", False, signed=True) if "min_wall_gap_um" in row else float("nan")}
         if r["source"] in ("", HERE_RUN):
             r["source"] = shown
 
@@ -568,11 +583,11 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
     os.makedirs(study, exist_ok=True)
     with open(os.path.join(study, "times.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(PREVIOUS_COLUMNS + ["max_area_ratio", "passage_limit_dilated_um", "source"])
+        w.writerow(PREVIOUS_COLUMNS + ["max_area_ratio", "passage_limit_dilated_um", "min_wall_gap_um", "source"])
         for r in rows:
             w.writerow([fmt(r["p"]), fmt(r["d"]), r["outcome"], fnum(r["t_outlet"], ".6g"), fnum(r["wall_s"], ".1f"),
                         r["version"], fnum(r["p_b"], "g"), fnum(r["t_max"], ".6g"), fnum(r["max_area"], ".4f"),
-                        fnum(r["limit_dilated"], ".3f"), r["source"] or HERE_RUN])
+                        fnum(r["limit_dilated"], ".3f"), fnum(r["wall_gap"], ".3f"), r["source"] or HERE_RUN])
     cols = ["p_in_Pa", "d_star_fit_um", "d_star_sigma_fit_um", "d_star_loo_um", "t_inf_ms", "a", "b",
             "bracket_lo_um", "bracket_hi_um", "runs", "wall_s", "note"]
     with open(os.path.join(study, "critical_diameter.csv"), "w", newline="") as f:
@@ -595,6 +610,12 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                     f"({fmt(top['p'])} Pa, d_c {fmt(top['d'])} um), {top['limit_dilated']:.3f} um "
                     "(times.csv: each run's largest A/A0 of its leading cell and the limit at that area and "
                     "volume; the membrane's area terms let it stretch)")
+        gaps = [r for r in rows if not math.isnan(r["wall_gap"])]
+        if gaps:
+            g = min(gaps, key=lambda r: r["wall_gap"])
+            f.write(f"; the thinnest plasma film between a membrane and the wall in these runs, "
+                    f"{g['wall_gap']:.3f} um ({fmt(g['p'])} Pa, d_c {fmt(g['d'])} um; times.csv min_wall_gap_um: "
+                    "each run's smallest distance of a membrane node to the wall, over every cell and sample)")
         f.write(".\n\n")
         f.write("| p_in (Pa) | d* fit (um) | ± fit | loo | b | bracket (um) | runs | wall (h) | note |\n")
         f.write("|---|---|---|---|---|---|---|---|---|\n")

@@ -49,6 +49,8 @@ assert all(float(r["wall_s"]) > 0 for r in rows.values()), rows
 # each run's largest area of its leading cell and the passage limit at it, from its cells.h5
 assert all(0.98 < float(r["max_area_ratio"]) < 1.2 and 2.0 < float(r["passage_limit_dilated_um"]) < 2.8
            for r in rows.values()), rows
+# each run's thinnest plasma film between a membrane and the wall (cells.h5 wall_gap): no node in the wall
+assert all(0 < float(r["min_wall_gap_um"]) < 3 for r in rows.values()), rows
 import tomllib
 for d in ("8.4", "2.8"):  # each run's resolved scene: its diameter, and the background pressure p_in
     sc = tomllib.load(open(f"{study}/p_350/d_{d}/scene.toml", "rb"))

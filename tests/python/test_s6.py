@@ -184,11 +184,12 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_tim
         ev.attrs["outcome"] = outcome
         ev.attrs["passage_limit_diameter_um"] = 2.724
         ev["t_outlet"] = np.array([t_outlet, -1.0])
-        if cells is not None:  # {"cell": [...], "area_ratio": [...], "V_over_Vrest": [...], "V_rest": V}
+        if cells is not None:  # {"cell": [...], "area_ratio": [...], "V_over_Vrest": [...], "V_rest": V[, "wall_gap": [...]]}
             h.attrs["V_rest_um3"] = cells["V_rest"]
             g = h.create_group("cells")
-            for k in ("cell", "area_ratio", "V_over_Vrest"):
-                g[k] = np.array(cells[k], dtype=float)
+            for k in ("cell", "area_ratio", "V_over_Vrest", "wall_gap"):
+                if k in cells:
+                    g[k] = np.array(cells[k], dtype=float)
     with open(os.path.join(out, "scene.toml"), "w") as f:  # as flowsolver resolves it (a part)
         f.write(f"[drive]\ninlet_pressure = {float(p)}\n\n[sph]\nbackground_pressure = {float(p)}\ndp = 0.5\n")
         if end_time is not None:
@@ -241,6 +242,30 @@ class PassageLimit(unittest.TestCase):
             with h5py.File(os.path.join(s6.run_dir(study, 1000, 3.8), "cells.h5"), "r") as h:
                 self.assertAlmostEqual(s6.dilation(h, limit0)[2], s6.passage_limit(125.0 * 1.05, v_rest * 0.99),
                                        delta=1e-9)
+
+    def test_thinnest_film_over_every_cell_and_sample(self):
+        with tempfile.TemporaryDirectory() as study:
+            # earlier rows of a resumed older run have no gap (NaN); cell 2 comes closest
+            write_run(study, 1000, 3.8, "passed", 2.3,
+                      cells={"cell": [1, 2, 1, 2], "area_ratio": [1.0, 1.0, 1.01, 1.01],
+                             "V_over_Vrest": [1.0] * 4, "V_rest": 76.5, "wall_gap": [float("nan"), 0.9, 0.41, 0.37]})
+            write_run(study, 1000, 5.2, "passed", 1.0,
+                      cells={"cell": [1, 2], "area_ratio": [1.0, 1.0], "V_over_Vrest": [1.0, 1.0], "V_rest": 76.5,
+                             "wall_gap": [0.8, 0.7]})
+            self.assertAlmostEqual(s6.read_run(study, 1000, 3.8)["wall_gap"], 0.37)
+            s6.report(study, [1000], 0.1, "test")
+            import csv
+            with open(os.path.join(study, "times.csv")) as f:
+                rows = {r["d_c_um"]: r for r in csv.DictReader(f)}
+            self.assertEqual((rows["3.8"]["min_wall_gap_um"], rows["5.2"]["min_wall_gap_um"]), ("0.370", "0.700"))
+            md = open(os.path.join(study, "critical_diameter.md")).read()
+            self.assertIn("thinnest plasma film between a membrane and the wall in these runs, 0.370 um "
+                          "(1000 Pa, d_c 3.8 um", md)
+            prev = s6.read_previous(os.path.join(study, "times.csv"))
+            self.assertAlmostEqual(min(r["wall_gap"] for r in prev[1000.0]), 0.37)
+        with tempfile.TemporaryDirectory() as study:  # a run without the column: no film figure
+            write_run(study, 1000, 5.2, "passed", 1.0)
+            self.assertTrue(math.isnan(s6.read_run(study, 1000, 5.2)["wall_gap"]))
 
     def test_a_run_without_cell_series_has_no_dilation(self):
         with tempfile.TemporaryDirectory() as study:
