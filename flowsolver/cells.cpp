@@ -17,20 +17,19 @@ Cells::Cells(MembraneFileData file, std::vector<CellPlacement> placements)
     : file_(std::move(file)), place_(std::move(placements)) {
   topo_ = std::make_shared<const Topology>(file_.topo);
   for (size_t c = 0; c < place_.size(); ++c) {
-    const double k = place_[c].kb_scale;
-    if (!(k > 0) || !std::isfinite(k)) {
-      std::ostringstream s;
-      s << "cell " << c + 1 << ": bending scale (cells.kb_scale / cells.kb_scales) must be a positive factor on "
-        << "the membrane file's K_B, got " << k;
-      throw std::invalid_argument(s.str());
-    }
-    const double a = place_[c].area_scale;
-    if (!(a > 0) || !std::isfinite(a)) {
-      std::ostringstream s;
-      s << "cell " << c + 1 << ": area scale (cells.area_scale) must be a positive factor on "
-        << "the membrane file's K_a and K_A, got " << a;
-      throw std::invalid_argument(s.str());
-    }
+    const auto factor = [c](double f, const char* what) {  // a scale on the file's moduli
+      if (!(f > 0) || !std::isfinite(f)) {
+        std::ostringstream s;
+        s << "cell " << c + 1 << ": " << what << ", got " << f;
+        throw std::invalid_argument(s.str());
+      }
+      return f;
+    };
+    const double k = factor(place_[c].kb_scale,
+                            "bending scale (cells.kb_scale / cells.kb_scales) must be a positive factor on the "
+                            "membrane file's K_B");
+    const double a = factor(place_[c].area_scale,
+                            "area scale (cells.area_scale) must be a positive factor on the membrane file's K_a and K_A");
     if (!(place_[c].axis.norm() > 0)) throw std::invalid_argument("cell " + std::to_string(c + 1) + ": axis must not be zero");
     MembraneModuli m = file_.moduli;
     m.K_B *= k;  // kappa = c K_B scales alike

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "rbc/h5.hpp"
@@ -319,19 +320,26 @@ TEST(Cells, CheckpointRoundTripWithCells) {
   v.push_back("run.max_steps=5");
   flow::Runner m(scene(v), log);
   ASSERT_EQ(m.run(), flow::RunStatus::finished);
+  // a copy of the checkpoint with its /cells group changed by `edit` (the group open read-write)
+  const auto edited = [&](const std::string& name, const std::function<void(hid_t, const h5::Location&)>& edit) {
+    const std::string path = dm + "/" + name;
+    fs::copy_file(dm + "/checkpoint.h5", path);
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_GE(f, 0);
+    const hid_t g = H5Gopen2(f, "cells", H5P_DEFAULT);
+    EXPECT_GE(g, 0);
+    edit(g, h5::Location(g, path, "/cells"));
+    H5Gclose(g);
+    H5Fclose(f);
+    return path;
+  };
   // a checkpoint whose diagnostic columns include one this version does not know: refused,
   // naming both lists and the column
   {
-    const std::string other = dm + "/other_columns.h5";
-    fs::copy_file(dm + "/checkpoint.h5", other);
-    const hid_t f = H5Fopen(other.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
-    const hid_t g = H5Gopen2(f, "cells", H5P_DEFAULT);
-    ASSERT_GE(g, 0);
-    ASSERT_GE(H5Adelete(g, "columns"), 0);
-    h5::Location(g, other, "/cells").attr("columns", std::string("time,cell,bogus"));
-    H5Gclose(g);
-    H5Fclose(f);
+    const std::string other = edited("other_columns.h5", [](hid_t g, const h5::Location& loc) {
+      ASSERT_GE(H5Adelete(g, "columns"), 0);
+      loc.attr("columns", std::string("time,cell,bogus"));
+    });
     try {
       flow::Runner::resume(other, {}, log);
       ADD_FAILURE() << "a checkpoint with other columns was accepted";
@@ -344,31 +352,26 @@ TEST(Cells, CheckpointRoundTripWithCells) {
   // columns attribute without it): continued; the earlier rows have no wall gap (NaN), the new
   // ones have it (the disc's rim, its largest distance from the axis, to the tube's wall)
   {
-    const std::string older = dm + "/older_columns.h5";
-    fs::copy_file(dm + "/checkpoint.h5", older);
-    const hid_t f = H5Fopen(older.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    ASSERT_GE(f, 0);
-    const hid_t g = H5Gopen2(f, "cells", H5P_DEFAULT);
-    ASSERT_GE(g, 0);
-    const h5::Location loc(g, older, "/cells");
-    std::string cols = loc.attr_string("columns");
-    const std::string gap = ",wall_gap";
-    ASSERT_NE(cols.find(gap), std::string::npos);
-    const size_t at = static_cast<size_t>(std::count(cols.begin(), cols.begin() + static_cast<long>(cols.find(gap)), ',')) + 1;
-    cols.erase(cols.find(gap), gap.size());
     std::vector<size_t> dims;
-    const auto rows = loc.read_double("rows", &dims);
+    const std::string older = edited("older_columns.h5", [&](hid_t g, const h5::Location& loc) {
+      std::string cols = loc.attr_string("columns");
+      const std::string gap = ",wall_gap";
+      ASSERT_NE(cols.find(gap), std::string::npos);
+      const auto at =
+          static_cast<size_t>(std::count(cols.begin(), cols.begin() + static_cast<long>(cols.find(gap)), ',')) + 1;
+      cols.erase(cols.find(gap), gap.size());
+      const auto rows = loc.read_double("rows", &dims);
+      ASSERT_EQ(dims.size(), 2u);
+      std::vector<double> narrow;
+      for (size_t k = 0; k < dims[0]; ++k)
+        for (size_t i = 0; i < dims[1]; ++i)
+          if (i != at) narrow.push_back(rows[k * dims[1] + i]);
+      ASSERT_GE(H5Adelete(g, "columns"), 0);
+      ASSERT_GE(H5Ldelete(g, "rows", H5P_DEFAULT), 0);
+      loc.attr("columns", cols);
+      loc.write("rows", narrow, dims[1] - 1, "cells.h5 units");
+    });
     ASSERT_EQ(dims.size(), 2u);
-    std::vector<double> narrow;
-    for (size_t k = 0; k < dims[0]; ++k)
-      for (size_t i = 0; i < dims[1]; ++i)
-        if (i != at) narrow.push_back(rows[k * dims[1] + i]);
-    ASSERT_GE(H5Adelete(g, "columns"), 0);
-    ASSERT_GE(H5Ldelete(g, "rows", H5P_DEFAULT), 0);
-    loc.attr("columns", cols);
-    loc.write("rows", narrow, dims[1] - 1, "cells.h5 units");
-    H5Gclose(g);
-    H5Fclose(f);
     auto c = flow::Runner::resume(older, {"run.max_steps=10", "run.output_dir=" + tmpdir("ckold")}, log);
     ASSERT_EQ(c->run(), flow::RunStatus::finished);
     const auto& rs = c->cell_rows();
