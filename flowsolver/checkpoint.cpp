@@ -1,14 +1,16 @@
 // Checkpoints of a run: what Runner writes (every particle field, the time-series so far, the
-// cells' diagnostics, the seeded spacing and the membrane file's digest) and how a run is
+// cells' diagnostics, the seeded spacing and the cells' membrane digest) and how a run is
 // rebuilt from one. Every value read is checked before use: a checkpoint is a file, and a
 // file is untrusted (issue #13).
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <unordered_map>
 
 #include "rbc/h5.hpp"
 #include "rbc/io.hpp"
+#include "rbc/membrane_file.hpp"
 #include "rbc/units.hpp"
 #include "rbc/version.hpp"
 #include "runner.hpp"
@@ -20,12 +22,36 @@ namespace {
 
 constexpr const char* kCheckpointSchema = "rbc-flow-checkpoint";
 // 2: cell tracks with front and reference; 3: dp_um (the seeded spacing), membrane_file_digest;
-// 4: series/viscous_bound; 5: series/wall_crossed, series/wall_depth
+// 4: series/viscous_bound; 5: series/wall_crossed, series/wall_depth. Within 5, membrane_digest
+// (of the cells, membrane_digest()) replaced membrane_file_digest (of the file's bytes, which
+// changed with every rerun of shapegen, its version and time); both are read.
 constexpr std::int64_t kCheckpointVersion = 5;
 
 template <class T>
 std::vector<std::int64_t> to_i64(const std::vector<T>& v) {
   return std::vector<std::int64_t>(v.begin(), v.end());
+}
+
+std::string g9(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// Why the cells of `cfg` are not those the checkpoint `f` was made with ("" when they are, or
+// when the run has no cells). Checkpoints before membrane_digest hold the file's bytes' digest.
+std::string membrane_mismatch(const h5::File& f, const std::string& path, const config::Config& cfg) {
+  const std::string mf = cfg.string("cells.membrane_file");
+  if (f.has_attr("membrane_digest")) {
+    if (f.attr_string("membrane_digest") != membrane_digest(read_membrane_file(mf)))
+      return "the membrane file " + mf + " holds other cells (topology, rest shape, reference or moduli) than the one " +
+             path + " was made with";
+  } else if (f.has_attr("membrane_file_digest")) {
+    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
+      return "the membrane file " + mf + " differs in its bytes from the one " + path +
+             " was made with (a checkpoint of an earlier version, which compared the file's bytes)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -39,7 +65,7 @@ void Runner::write_checkpoint(const std::string& path) {
     f.attr("version", version_string());
     f.attr("scene", scene_.cfg.to_toml());
     f.attr("dp_um", solver_->params().dp);  // as seeded (adjusted to the periodic length)
-    if (scene_.cells) f.attr("membrane_file_digest", membrane_digest_);  // the file the run began with
+    if (scene_.cells) f.attr("membrane_digest", membrane_digest_);  // the cells the run began with
     f.attr("time_us", solver_->time);
     f.attr("steps", static_cast<std::int64_t>(solver_->steps));
     f.attr("rebuilds", static_cast<std::int64_t>(solver_->rebuilds));
@@ -81,11 +107,7 @@ std::string Runner::continue_mismatch(const std::string& path, const config::Con
     why.pop_back();
     return why;
   }
-  if (f.has_attr("membrane_file_digest")) {
-    const std::string mf = fresh.string("cells.membrane_file");
-    if (f.attr_string("membrane_file_digest") != io::file_digest(mf))
-      return "the membrane file " + mf + " differs in content from the one " + path + " was made with";
-  }
+  if (const std::string why = membrane_mismatch(f, path, fresh); !why.empty()) return why;
   return "";
 }
 
@@ -118,22 +140,25 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   r.scene_ = build_scene(cfg, false, r.particles_, log, dp);
   if (r.scene_.cells) {
     // the cells' reference state comes from the membrane file: it must be the one the run began with
-    const std::string mf = cfg.string("cells.membrane_file");
-    r.membrane_digest_ = f.attr_string("membrane_file_digest");
-    if (r.membrane_digest_ != io::file_digest(mf))
-      throw io::IoError(mf + ": the membrane file changed since the run began (its digest differs from the one "
-                        "in " + path + "); resume with the original file, or start afresh");
+    if (!f.has_attr("membrane_digest") && !f.has_attr("membrane_file_digest"))
+      throw io::IoError(path + ": a run with cells, but no membrane_digest attribute");
+    if (const std::string why = membrane_mismatch(f, path, cfg); !why.empty())
+      throw io::IoError(why + "; resume with the original membrane file, or start afresh");
+    r.membrane_digest_ = r.scene_.membrane_digest;
   }
   auto b = f.group("box");
   const auto lo = b.read_double("lo"), hi = b.read_double("hi");
   const auto per = b.read_int("periodic");
   if (lo.size() != 3 || hi.size() != 3 || per.size() != 3) b.fail("lo, hi and periodic must hold 3 values");
+  // the scene just rebuilt from the checkpoint's own scene text has the run's box: the stored
+  // one must be it (fuzz_checkpoint: a periodic length of 1e259 um went on into the cell grid)
   for (int a = 0; a < 3; ++a) {
-    if (!std::isfinite(lo[a]) || !std::isfinite(hi[a]) || !(hi[a] > lo[a]))
-      b.fail("lo / hi must be finite with hi > lo on every axis");
-    r.scene_.box.lo[a] = lo[a];
-    r.scene_.box.hi[a] = hi[a];
-    r.scene_.box.periodic[a] = per[a] != 0;
+    const auto& B = r.scene_.box;
+    const double tol = 1e-9 * std::max(1.0, B.hi[a] - B.lo[a]);
+    if (!(std::abs(lo[a] - B.lo[a]) <= tol && std::abs(hi[a] - B.hi[a]) <= tol) || (per[a] != 0) != B.periodic[a])
+      b.fail("axis " + std::to_string(a) + ": lo " + g9(lo[a]) + ", hi " + g9(hi[a]) + ", periodic " +
+             std::to_string(per[a]) + " differ from the scene's box [" + g9(B.lo[a]) + ", " + g9(B.hi[a]) +
+             "], periodic " + std::to_string(int(B.periodic[a])));
   }
   auto g = f.group("particles");
   const std::int64_t ncells = r.scene_.cells ? static_cast<std::int64_t>(r.scene_.cells->count()) : 0;

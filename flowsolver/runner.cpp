@@ -52,7 +52,7 @@ Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
   setup_solver(false);
   if (scene_.cells) {
     monitor_ = std::make_unique<CellMonitor>(scene_);
-    membrane_digest_ = io::file_digest(cfg.string("cells.membrane_file"));
+    membrane_digest_ = scene_.membrane_digest;
   }
   if (scene_.query) {
     const Topology t = Topology::from_triangles(static_cast<int>(scene_.surface.x.cols()), scene_.surface.triangles);

@@ -102,7 +102,7 @@ class Runner {
   double last_output_ = -1, next_output_ = 0, next_sample_ = 0, next_checkpoint_ = 0;
   double sample_interval() const;  // run.series_interval, or a tenth of run.output_interval (us)
   std::string dir_, message_;
-  std::string membrane_digest_;  // of the membrane file the run began with (cells only)
+  std::string membrane_digest_;  // membrane_digest() of the cells the run began with (cells only)
 };
 
 }  // namespace rbc::flow

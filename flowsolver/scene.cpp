@@ -255,6 +255,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     sc.section_x = cp.constriction_x;
     max_radius = sc.profile->max_radius();
     if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, true, rho_pl, rho_pl);
+    else seeded.box = surface_lattice(sc.surface, dp, layers, true).box;  // a resume: the run's box, not seeded
   } else if (sc.type == "channel") {
     double v = cfg.real("channel.plate_velocity");
     const double tau = cfg.real("channel.shear_stress");
@@ -290,6 +291,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     log << "surface: " << file << ", " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size()
         << " triangles, periodic_x " << (periodic ? "yes" : "no") << "\n";
     if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, periodic, rho_pl, rho_pl);
+    else seeded.box = surface_lattice(sc.surface, dp, layers, periodic).box;  // a resume: the run's box, not seeded
   }
 
   // SPH parameters
@@ -393,6 +395,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
       for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
     }
     for (auto& c : pl) c.area_scale = cfg.real("cells.area_scale");
+    sc.membrane_digest = membrane_digest(file);
     sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
     sc.cells->set_volume_coupling(cfg.real("cells.volume_coupling") * S[int(Species::cytoplasm)].rho0 * p.c * p.c);
     if (seed) {
@@ -419,7 +422,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     log << "seeded (before cells): " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "
         << p.h << " um, " << layers << " wall layers. " << seeded.note << "\n";
   }
-  sc.box = seeded.box;  // on resume the caller takes the box from the checkpoint
+  sc.box = seeded.box;  // on resume too (the checkpoint's box must be this one)
   return sc;
 }
 

@@ -30,6 +30,7 @@ struct Scene {
   double max_density_error = 0.05;
   double end_time = 0;  // internal time units: run.end_time, or run.end_strain / shear rate
   std::unique_ptr<Cells> cells;  // red blood cells, if any
+  std::string membrane_digest;   // membrane_digest() of the cells' membrane file (cells only)
   // wall penalty (wall_penalty.hpp): acceleration at the depth (um/us^2, 0: off) and the depth (um)
   double wall_penalty = 0, wall_penalty_depth = 0;
   // Sheared channel: 2 v / H (1/us, internal); 0 otherwise.

@@ -8,33 +8,44 @@ namespace rbc::flow {
 
 using sph::Species;
 
-Seeded seed_surface(const WallSurface& s, const SurfaceQuery& q, double dp_req, int layers, bool periodic_x,
-                    double fluid_rho0, double wall_rho0) {
-  Seeded out;
+SurfaceLattice surface_lattice(const WallSurface& s, double dp_req, int layers, bool periodic_x) {
+  SurfaceLattice L;
   const Eigen::Vector3d lo = s.x.rowwise().minCoeff(), hi = s.x.rowwise().maxCoeff();
-  double dp = dp_req;
+  L.dp = dp_req;
   const double band = layers * dp_req;
-  std::ostringstream note;
-  int nx;
-  double x0;
   if (periodic_x) {
-    const double L = hi(0) - lo(0);
-    nx = std::max(1, static_cast<int>(std::lround(L / dp_req)));
-    dp = L / nx;
-    x0 = lo(0);
-    if (std::abs(dp - dp_req) > 1e-12 * dp_req)
-      note << "dp adjusted from " << dp_req << " to " << dp << " um so that " << nx << " particles span the periodic length " << L << " um. ";
-    out.box.lo[0] = lo(0);
-    out.box.hi[0] = hi(0);
-    out.box.periodic[0] = true;
+    const double len = hi(0) - lo(0);
+    L.nx = std::max(1, static_cast<int>(std::lround(len / dp_req)));
+    L.dp = len / L.nx;
+    L.x0 = lo(0);
+    if (std::abs(L.dp - dp_req) > 1e-12 * dp_req) {
+      std::ostringstream note;
+      note << "dp adjusted from " << dp_req << " to " << L.dp << " um so that " << L.nx
+           << " particles span the periodic length " << len << " um. ";
+      L.note = note.str();
+    }
   } else {
-    nx = static_cast<int>(std::ceil((hi(0) - lo(0) + 2 * band) / dp));
-    x0 = 0.5 * (lo(0) + hi(0)) - 0.5 * nx * dp;
+    L.nx = static_cast<int>(std::ceil((hi(0) - lo(0) + 2 * band) / L.dp));
+    L.x0 = 0.5 * (lo(0) + hi(0)) - 0.5 * L.nx * L.dp;
   }
   // y, z: lattice symmetric about the centre of the bounding box
-  const double cy = 0.5 * (lo(1) + hi(1)), cz = 0.5 * (lo(2) + hi(2));
-  const int hy = static_cast<int>(std::ceil((0.5 * (hi(1) - lo(1)) + band) / dp));
-  const int hz = static_cast<int>(std::ceil((0.5 * (hi(2) - lo(2)) + band) / dp));
+  L.cy = 0.5 * (lo(1) + hi(1));
+  L.cz = 0.5 * (lo(2) + hi(2));
+  L.hy = static_cast<int>(std::ceil((0.5 * (hi(1) - lo(1)) + band) / L.dp));
+  L.hz = static_cast<int>(std::ceil((0.5 * (hi(2) - lo(2)) + band) / L.dp));
+  L.box.lo = {L.x0, L.cy - L.hy * L.dp, L.cz - L.hz * L.dp};
+  L.box.hi = {periodic_x ? hi(0) : L.x0 + L.nx * L.dp, L.cy + L.hy * L.dp, L.cz + L.hz * L.dp};
+  L.box.periodic = {periodic_x, false, false};
+  return L;
+}
+
+Seeded seed_surface(const WallSurface& s, const SurfaceQuery& q, double dp_req, int layers, bool periodic_x,
+                    double fluid_rho0, double wall_rho0) {
+  const SurfaceLattice L = surface_lattice(s, dp_req, layers, periodic_x);
+  Seeded out;
+  out.box = L.box;
+  const double dp = L.dp, x0 = L.x0, cy = L.cy, cz = L.cz;
+  const int nx = L.nx, hy = L.hy, hz = L.hz;
   const double m_f = fluid_rho0 * dp * dp * dp, m_w = wall_rho0 * dp * dp * dp;
   // classify the lattice in parallel (CGAL queries are read-only), then append in lattice order
   const long ny = 2L * hy, nz = 2L * hz, total = static_cast<long>(nx) * ny * nz;
@@ -59,16 +70,8 @@ Seeded seed_surface(const WallSurface& s, const SurfaceQuery& q, double dp_req, 
       ++out.wall;
     }
   }
-  for (int a = 1; a < 3; ++a) {
-    out.box.lo[a] = (a == 1 ? cy - hy * dp : cz - hz * dp);
-    out.box.hi[a] = (a == 1 ? cy + hy * dp : cz + hz * dp);
-  }
-  if (!periodic_x) {
-    out.box.lo[0] = x0;
-    out.box.hi[0] = x0 + nx * dp;
-  }
   out.dp = dp;
-  out.note = note.str();
+  out.note = L.note;
   if (out.fluid == 0) throw std::runtime_error("seeding: no fluid particle inside the wall surface");
   return out;
 }

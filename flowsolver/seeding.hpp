@@ -17,6 +17,17 @@ struct Seeded {
   std::string note;  // adjustments made, for the log
 };
 
+// The lattice of seed_surface: its x origin and count, its y, z centre and half counts, the
+// spacing used and the box (a function of the surface's bounding box alone: a resumed run
+// rebuilds it without seeding).
+struct SurfaceLattice {
+  double dp = 0, x0 = 0, cy = 0, cz = 0;
+  int nx = 0, hy = 0, hz = 0;
+  sph::Box box;
+  std::string note;  // the dp adjustment, if any
+};
+SurfaceLattice surface_lattice(const WallSurface& s, double dp, int layers, bool periodic_x);
+
 // Walls around a closed surface. If `periodic_x`, the lattice spans [x_lo, x_hi) along x
 // exactly (dp adjusted to divide the length) and the wall layers wrap across the seam.
 Seeded seed_surface(const WallSurface& s, const SurfaceQuery& q, double dp, int layers, bool periodic_x,

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "rbc/h5.hpp"
+#include "rbc/io.hpp"
 #include "rbc/measures.hpp"
 #include "rbc/membrane_file.hpp"
 #include "rest_shape.hpp"
@@ -312,7 +313,7 @@ TEST(Cells, CheckpointRoundTripWithCells) {
     ASSERT_GT(c->cell_rows().size(), b.cell_rows().size());
     for (size_t k = 0; k < b.cell_rows().size(); ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
   }
-  // a run on a copy of the membrane file, the copy then changed (one byte appended): refused
+  // a run on a copy of the membrane file, the copy then rewritten (below)
   const std::string dm = tmpdir("ckm"), copy = dm + "/rbc.h5";
   fs::copy_file(membrane_file(), copy);
   auto v = tube(dm);
@@ -383,12 +384,46 @@ TEST(Cells, CheckpointRoundTripWithCells) {
     EXPECT_GT(r_max, 3.5);
     EXPECT_NEAR(rs.back().wall_gap, 5.0 - r_max, 1e-9);
   }
-  std::ofstream(copy, std::ios::app) << ' ';
+  // the membrane rewritten with the same cells but other provenance (a rerun shapegen of
+  // another commit: its version and time): its bytes differ, the run continues
+  const std::string bytes_before = io::file_digest(copy);
+  MembraneFileData same = read_membrane_file(copy);
+  same.version = "rbcflow 9.9.9 (git another)";
+  write_membrane_file(copy, same);
+  ASSERT_NE(io::file_digest(copy), bytes_before);
+  EXPECT_EQ(flow::Runner::resume(dm + "/checkpoint.h5", {"run.output_dir=" + tmpdir("ckm2")}, log)->run(),
+            flow::RunStatus::finished);
+  // a checkpoint of an earlier version holds the digest of the file's bytes: it continues with
+  // those bytes and is refused with others
+  const auto with_file_digest = [&](const std::string& digest) {
+    const std::string path = dm + "/bytes_digest.h5";
+    fs::remove(path);
+    fs::copy_file(dm + "/checkpoint.h5", path);
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_GE(f, 0);
+    EXPECT_GE(H5Adelete(f, "membrane_digest"), 0);
+    h5::Location(f, path, "/").attr("membrane_file_digest", digest);
+    H5Fclose(f);
+    return path;
+  };
+  EXPECT_EQ(flow::Runner::resume(with_file_digest(io::file_digest(copy)), {"run.output_dir=" + tmpdir("ckm3")}, log)->run(),
+            flow::RunStatus::finished);
   try {
-    flow::Runner::resume(dm + "/checkpoint.h5", {}, log);
-    ADD_FAILURE() << "a changed membrane file was accepted";
+    flow::Runner::resume(with_file_digest(bytes_before), {"run.output_dir=" + tmpdir("ckm4")}, log);
+    ADD_FAILURE() << "an earlier checkpoint's membrane of other bytes was accepted";
   } catch (const io::IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("membrane file changed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("differs in its bytes"), std::string::npos) << e.what();
+  }
+  // other cells (one modulus changed) under the same name: refused, naming the file
+  MembraneFileData other = same;
+  other.moduli.K_S *= 1.001;
+  write_membrane_file(copy, other);
+  try {
+    flow::Runner::resume(dm + "/checkpoint.h5", {"run.output_dir=" + tmpdir("ckm5")}, log);
+    ADD_FAILURE() << "a membrane file of other cells was accepted";
+  } catch (const io::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds other cells"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(copy), std::string::npos) << e.what();
   }
   omp_set_num_threads(omp_get_num_procs());
 }

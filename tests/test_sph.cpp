@@ -173,6 +173,13 @@ TEST(Neighbours, FarParticleIsRefusedNotOverflowed) {
   std::vector<double> x = {0.1, 2.5, 0.2, 1.4}, y = {0, 0, 1000, 0}, z = {0, 0, 0, 0};
   CellGrid g(box, 1.0, {x, y, z});
   EXPECT_EQ(g.dims()[1], 1001);
+  // a periodic axis far longer than a grid may be (fuzz_checkpoint: a box of 1e259 um overflowed
+  // the int cell count, UB) is refused too
+  for (double len : {1.1e259, 1e12}) {
+    Box huge = box;
+    huge.hi[0] = len;
+    EXPECT_THROW(CellGrid(huge, 1.0, {x, y, z}), std::runtime_error) << "periodic length " << len;
+  }
 }
 
 namespace {

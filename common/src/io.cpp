@@ -84,22 +84,23 @@ int remove_stale_temporaries(const fs::path& dir) {
   return removed;
 }
 
+std::string Digest::hex() const {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h_));
+  return hex;
+}
+
 std::string file_digest(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError(path.string() + ": cannot open for reading: " + std::strerror(errno));
-  std::uint64_t h = 1469598103934665603ull;
+  Digest d;
   char buf[1 << 16];
   while (f) {
     f.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < f.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ull;
-    }
+    d.bytes(buf, static_cast<size_t>(f.gcount()));
   }
   if (f.bad()) throw IoError(path.string() + ": read failed: " + std::strerror(errno));
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+  return d.hex();
 }
 
 void write_text_file(const fs::path& path, const std::string& text) {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "rbc/h5.hpp"
+#include "rbc/io.hpp"
 #include "rbc/units.hpp"
 
 namespace rbc {
@@ -193,6 +194,33 @@ MembraneFileData read_membrane_file(const std::string& path) {
   }
   d.energies.total = en.attr_double("total_J") * J;
   return d;
+}
+
+std::string membrane_digest(const MembraneFileData& d) {
+  io::Digest h;
+  const auto seq = [&h](const auto& v) {  // length first: no two sequences run into each other
+    h.value(static_cast<std::uint64_t>(v.size()));
+    for (const auto& e : v) h.value(e);
+  };
+  h.value(d.topo.num_nodes);
+  seq(d.topo.triangles);
+  seq(d.topo.edges);
+  seq(d.topo.hinges);
+  for (const Points* p : {&d.rest, &d.sphere}) {
+    h.value(static_cast<std::uint64_t>(p->cols()));
+    h.bytes(p->data(), sizeof(double) * static_cast<size_t>(p->size()));
+  }
+  seq(d.ref.spring_length);
+  seq(d.ref.triangle_area);
+  seq(d.ref.rest_angle);
+  h.value(d.ref.A0);
+  h.value(d.ref.V0);
+  const auto& m = d.moduli;
+  for (double v : {m.K_S, m.K_B, m.K_a, m.K_A, m.K_V, m.kappa_per_KB}) h.value(v);
+  h.value(static_cast<int>(m.bending));
+  h.value(d.radius);
+  h.value(d.reduced_volume);
+  return h.hex();
 }
 
 }  // namespace rbc

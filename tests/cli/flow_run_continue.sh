@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A pipeline's stopped run (scripts/flow_run.sh, flowsolver --continue) continues when its inputs
-# are the same by content, whatever the files' ages: a solver binary and a membrane file newer
-# than the checkpoint (a rebuild, shapegen rerun writing the same file) still continue it, and a
+# are the same by content, whatever the files' ages: a solver binary newer than the checkpoint
+# (a rebuild) and a membrane file rewritten with the same cells (shapegen rerun) continue it, and a
 # longer run.end_time extends it to the state of an uninterrupted run, bit for bit. A changed
 # scene key or a membrane file of other content starts afresh, naming the key or the file.
 # A try stopped by SIGTERM records its wall time and exit code 130.
@@ -55,13 +55,16 @@ PY
   || { fail "reference run: exit $?"; cat "$work/ref.log"; exit 1; }
 want=$(state "$work/ref")
 
-# a run to 0.0004 ms that "was stopped" (its done stamp removed), then the solver and the
-# membrane file made newer than its checkpoint, then asked for 0.0008 ms: it continues
+# a run to 0.0004 ms that "was stopped" (its done stamp removed), then the solver made newer
+# than its checkpoint and shapegen rerun with the same settings (a new file, its creation time
+# and so its bytes differ, the cells the same), then asked for 0.0008 ms: it continues
 d=$work/run
 "$flow_run" "$fs" "$d" "$work/scene.toml" "$work/m/rbc.h5" > "$d.1.log" 2>&1 || fail "first part: exit $?"
 rm -f "$d/done"
-cp "$fs" "$work/flowsolver" && touch "$work/flowsolver" "$work/m/rbc.h5"  # newer than the checkpoint
-sleep 1 && touch "$work/flowsolver" "$work/m/rbc.h5"
+cp "$work/m/rbc.h5" "$work/rbc.before.h5"
+sleep 1 && cp "$fs" "$work/flowsolver" && touch "$work/flowsolver"  # newer than the checkpoint
+"$sg" --set mesh.nodes=600 --set output.dir="$work/m" > "$work/sg3.log" 2>&1 || fail "shapegen rerun: exit $?"
+cmp -s "$work/m/rbc.h5" "$work/rbc.before.h5" && fail "the rerun shapegen wrote the same bytes (the case is not exercised)"
 "$flow_run" "$work/flowsolver" "$d" "$work/scene.toml" "$work/m/rbc.h5" --set run.end_time=0.0008 > "$d.2.log" 2>&1 \
   || fail "second part: exit $?"
 if grep -q "resumed .* at step" "$d.2.log" && ! grep -q "starting afresh" "$d.2.log"; then
@@ -86,7 +89,7 @@ rm -f "$d/done"
 cp "$work/m2/rbc.h5" "$work/m/rbc.h5"
 "$flow_run" "$fs" "$d" "$work/scene.toml" "$work/m/rbc.h5" --set run.end_time=0.0008 --set fluid.plasma_viscosity=0.0015 \
   > "$d.4.log" 2>&1 || fail "changed membrane: exit $?"
-grep -q "starting afresh: the membrane file $work/m/rbc.h5 differs in content" "$d.4.log" && ! grep -q "resumed" "$d.4.log" \
+grep -q "starting afresh: the membrane file $work/m/rbc.h5 holds other cells" "$d.4.log" && ! grep -q "resumed" "$d.4.log" \
   && echo "ok   a membrane file of other content starts afresh" || { fail "changed membrane:"; head -n 5 "$d.4.log"; }
 
 # a try stopped by SIGTERM to its process group (a killed job, the end of a session) still

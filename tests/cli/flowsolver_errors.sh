@@ -76,6 +76,8 @@ bad_checkpoint ck_time "out of range (time nan" "h.attrs['time_us'] = np.nan"
 bad_checkpoint ck_steps "out of range" "h.attrs['steps'] = np.int64(-4)"
 bad_checkpoint ck_mass "mass and density must be positive" "h['particles/m'][2] = 0.0"
 bad_checkpoint ck_dp "dp_um" "h.attrs['dp_um'] = 7.0"
+bad_checkpoint ck_box_len "differ from the scene's box" "h['box/hi'][0] = 1.1e259"
+bad_checkpoint ck_box_per "differ from the scene's box" "h['box/periodic'][1] = 1"
 
 if [[ $fails -ne 0 ]]; then echo "$fails failures"; exit 1; fi
 echo "all flowsolver bad-input cases give their error"

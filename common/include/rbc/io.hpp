@@ -1,9 +1,12 @@
 #pragma once
 // Output helpers: every file is written under a temporary name and renamed when complete, so
 // a failed or killed run never leaves a torn file.
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace rbc::io {
 
@@ -49,8 +52,26 @@ int remove_stale_temporaries(const std::filesystem::path& dir);
 // Writes text atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 
-// A 64-bit FNV-1a digest of a file's bytes, as 16 hex digits (to tell whether an input file
-// changed, not a cryptographic hash). Throws IoError if the file cannot be read.
+// A 64-bit FNV-1a digest, as 16 hex digits: to tell whether an input changed, not a
+// cryptographic hash. Feed it bytes (or trivially copyable values), then read hex().
+class Digest {
+ public:
+  void bytes(const void* data, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ b[i]) * 1099511628211ull;
+  }
+  template <class T>
+  void value(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes(&v, sizeof v);
+  }
+  std::string hex() const;
+
+ private:
+  std::uint64_t h_ = 1469598103934665603ull;
+};
+
+// The Digest of a file's bytes. Throws IoError if the file cannot be read.
 std::string file_digest(const std::filesystem::path& path);
 
 // Writes bytes to `tmp` (created or truncated), checking every write and the close; throws

@@ -27,4 +27,11 @@ void write_membrane_file(const std::string& path, const MembraneFileData& d);
 // Validates schema name, version, shapes and topology; throws io::IoError naming the file.
 MembraneFileData read_membrane_file(const std::string& path);
 
+// A digest of what a cell is made of: the topology, the rest shape, the sphere, the reference
+// (lengths, areas, angles, A0, V0), the moduli, the radius and the reduced volume, not the
+// provenance (program, version, creation time, the producer's config) nor the rest-shape
+// energies derived from the rest. A checkpoint keeps it so that a run continues only with
+// the same cells, and a rerun shapegen that writes the same membrane does not discard it.
+std::string membrane_digest(const MembraneFileData& d);
+
 }  // namespace rbc

@@ -18,7 +18,11 @@ CellGrid::CellGrid(const Box& box, double cell_size, Positions p) : box_(box) {
     if (box.periodic[a]) {
       lo = box.lo[a];
       hi = box.hi[a];
-      nc_[a] = static_cast<int>(std::floor((hi - lo) / cell_size));
+      const double cells = std::floor((hi - lo) / cell_size);  // a double first, as below
+      if (!(cells <= kMaxCellsPerAxis))
+        throw std::runtime_error("periodic box length " + std::to_string(hi - lo) + " along axis " + std::to_string(a) +
+                                 " needs more than " + std::to_string(kMaxCellsPerAxis) + " neighbour cells");
+      nc_[a] = static_cast<int>(cells);
       if (nc_[a] < 3)
         throw std::invalid_argument("periodic box length " + std::to_string(hi - lo) + " along axis " +
                                     std::to_string(a) + " is shorter than 3 neighbour cells of " +
