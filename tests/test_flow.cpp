@@ -267,6 +267,50 @@ TEST(UserSurface, StlSeedsLikeTheBuiltInCapillary) {
   EXPECT_NEAR(a.fluid * std::pow(a.dp, 3) / Vsurf, 1.0, 0.03);
 }
 
+// A resume rebuilds the run's box from the surface without seeding (surface_lattice) and
+// refuses a checkpoint holding another: for a user surface, periodic along x or closed, the
+// rebuilt box is the seeded one and the run resumes.
+TEST(UserSurface, ResumeRebuildsTheSeededBox) {
+  const flow::CapillaryProfile prof({12.0, 8.0, 8.0, 6.0, 2.0, 0.0, 6.0});
+  const auto surf = flow::build_capillary_surface(prof, 0.5);
+  const std::string dir = tmpdir("stl_resume");
+  fs::create_directories(dir);
+  const std::string stl = dir + "/tube.stl";
+  {
+    std::ofstream f(stl);
+    f.precision(17);
+    f << "solid tube\n";
+    for (const auto& t : surf.triangles) {
+      f << "facet normal 0 0 0\nouter loop\n";
+      for (int v : t) f << "vertex " << surf.x(0, v) << ' ' << surf.x(1, v) << ' ' << surf.x(2, v) << '\n';
+      f << "endloop\nendfacet\n";
+    }
+    f << "endsolid tube\n";
+  }
+  std::ostringstream log;
+  for (bool periodic : {true, false}) {
+    SCOPED_TRACE(periodic ? "periodic_x" : "closed");
+    const auto loaded = flow::load_surface(stl, periodic);
+    const flow::SurfaceQuery q(loaded);
+    const auto seeded = flow::seed_surface(loaded, q, 0.5, 3, periodic, 1.025, 1.025);
+    const auto lattice = flow::surface_lattice(loaded, 0.5, 3, periodic);
+    EXPECT_EQ(lattice.box.lo, seeded.box.lo);
+    EXPECT_EQ(lattice.box.hi, seeded.box.hi);
+    EXPECT_EQ(lattice.box.periodic, seeded.box.periodic);
+    EXPECT_EQ(lattice.dp, seeded.dp);
+    const std::string out = tmpdir(std::string("stl_run_") + (periodic ? "p" : "c"));
+    flow::Runner a(scene({"geometry.type=surface", "surface.file=" + stl, std::string("surface.periodic_x=") + (periodic ? "true" : "false"),
+                          "sph.dp=0.5", "run.max_steps=3", "run.end_time=1", "run.vtk=false", "run.output_dir=" + out}),
+                   log);
+    ASSERT_EQ(a.run(), flow::RunStatus::finished);
+    auto c = flow::Runner::resume(out + "/checkpoint.h5", {"run.max_steps=6"}, log);
+    EXPECT_EQ(c->scene().box.lo, a.scene().box.lo);
+    EXPECT_EQ(c->scene().box.hi, a.scene().box.hi);
+    ASSERT_EQ(c->run(), flow::RunStatus::finished);
+    EXPECT_EQ(c->solver().steps, 9);  // 3 before, run.max_steps more after the resume
+  }
+}
+
 TEST(CapillaryProfile, TransitionGeometryAndErrors) {
   const flow::CapillaryProfile s2({57.2, 10.0, 10.0, 6.8, 3.2, 0.0, 30.0});
   EXPECT_NEAR(s2.transition_in_length(), 4.2332, 1e-4);  // SCENARIOS.md: ~4.23 um
