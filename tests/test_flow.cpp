@@ -29,6 +29,19 @@ config::Config scene(std::vector<std::string> over) {
   return config::Config::load(flow::schema(), "", over);
 }
 
+// A wall surface as ASCII STL (a user's surface file), full precision.
+void write_ascii_stl(const std::string& path, const flow::WallSurface& surf) {
+  std::ofstream f(path);
+  f.precision(17);
+  f << "solid surface\n";
+  for (const auto& t : surf.triangles) {
+    f << "facet normal 0 0 0\nouter loop\n";
+    for (int v : t) f << "vertex " << surf.x(0, v) << ' ' << surf.x(1, v) << ' ' << surf.x(2, v) << '\n';
+    f << "endloop\nendfacet\n";
+  }
+  f << "endsolid surface\n";
+}
+
 void run_until(flow::SphSolver& s, double t_end_us) {
   while (s.time + 1e-12 < t_end_us) s.step();
 }
@@ -240,17 +253,7 @@ TEST(UserSurface, StlSeedsLikeTheBuiltInCapillary) {
   const std::string dir = tmpdir("stl");
   fs::create_directories(dir);
   const std::string stl = dir + "/capillary.stl";
-  {
-    std::ofstream f(stl);
-    f.precision(17);
-    f << "solid capillary\n";
-    for (const auto& t : surf.triangles) {
-      f << "facet normal 0 0 0\nouter loop\n";
-      for (int v : t) f << "vertex " << surf.x(0, v) << ' ' << surf.x(1, v) << ' ' << surf.x(2, v) << '\n';
-      f << "endloop\nendfacet\n";
-    }
-    f << "endsolid capillary\n";
-  }
+  write_ascii_stl(stl, surf);
   const auto loaded = flow::load_surface(stl, true);
   EXPECT_EQ(loaded.triangles.size(), surf.triangles.size());
   size_t caps = 0, caps_built = 0;
@@ -276,17 +279,7 @@ TEST(UserSurface, ResumeRebuildsTheSeededBox) {
   const std::string dir = tmpdir("stl_resume");
   fs::create_directories(dir);
   const std::string stl = dir + "/tube.stl";
-  {
-    std::ofstream f(stl);
-    f.precision(17);
-    f << "solid tube\n";
-    for (const auto& t : surf.triangles) {
-      f << "facet normal 0 0 0\nouter loop\n";
-      for (int v : t) f << "vertex " << surf.x(0, v) << ' ' << surf.x(1, v) << ' ' << surf.x(2, v) << '\n';
-      f << "endloop\nendfacet\n";
-    }
-    f << "endsolid tube\n";
-  }
+  write_ascii_stl(stl, surf);
   std::ostringstream log;
   for (bool periodic : {true, false}) {
     SCOPED_TRACE(periodic ? "periodic_x" : "closed");
