@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <unordered_map>
 
@@ -38,12 +39,14 @@ std::string g9(double v) {
   return buf;
 }
 
-// Why the cells of `cfg` are not those the checkpoint `f` was made with ("" when they are, or
-// when the run has no cells). Checkpoints before membrane_digest hold the file's bytes' digest.
-std::string membrane_mismatch(const h5::File& f, const std::string& path, const config::Config& cfg) {
-  const std::string mf = cfg.string("cells.membrane_file");
+// Why the cells of the membrane file `mf` are not those the checkpoint `f` was made with (""
+// when they are, or when the checkpoint has no cells); `cells_digest` gives membrane_digest()
+// of mf's cells, asked only when needed (a resume has it from its scene, --continue reads mf).
+// Checkpoints before membrane_digest hold the digest of the file's bytes.
+std::string membrane_mismatch(const h5::File& f, const std::string& path, const std::string& mf,
+                              const std::function<std::string()>& cells_digest) {
   if (f.has_attr("membrane_digest")) {
-    if (f.attr_string("membrane_digest") != membrane_digest(read_membrane_file(mf)))
+    if (f.attr_string("membrane_digest") != cells_digest())
       return "the membrane file " + mf + " holds other cells (topology, rest shape, reference or moduli) than the one " +
              path + " was made with";
   } else if (f.has_attr("membrane_file_digest")) {
@@ -107,8 +110,8 @@ std::string Runner::continue_mismatch(const std::string& path, const config::Con
     why.pop_back();
     return why;
   }
-  if (const std::string why = membrane_mismatch(f, path, fresh); !why.empty()) return why;
-  return "";
+  const std::string mf = fresh.string("cells.membrane_file");
+  return membrane_mismatch(f, path, mf, [&mf] { return membrane_digest(read_membrane_file(mf)); });
 }
 
 std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vector<std::string>& overrides,
@@ -142,7 +145,9 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     // the cells' reference state comes from the membrane file: it must be the one the run began with
     if (!f.has_attr("membrane_digest") && !f.has_attr("membrane_file_digest"))
       throw io::IoError(path + ": a run with cells, but no membrane_digest attribute");
-    if (const std::string why = membrane_mismatch(f, path, cfg); !why.empty())
+    const std::string why = membrane_mismatch(f, path, cfg.string("cells.membrane_file"),
+                                              [&r] { return r.scene_.membrane_digest; });
+    if (!why.empty())
       throw io::IoError(why + "; resume with the original membrane file, or start afresh");
     r.membrane_digest_ = r.scene_.membrane_digest;
   }

@@ -29,8 +29,12 @@ config::Config scene(std::vector<std::string> over) {
   return config::Config::load(flow::schema(), "", over);
 }
 
-// A wall surface as ASCII STL (a user's surface file), full precision.
-void write_ascii_stl(const std::string& path, const flow::WallSurface& surf) {
+// A wall surface written as ASCII STL (a user's surface file, full precision) into a fresh
+// temporary folder `name`; returns the file's path.
+std::string ascii_stl(const flow::WallSurface& surf, const std::string& name) {
+  const std::string dir = tmpdir(name);
+  fs::create_directories(dir);
+  const std::string path = dir + "/surface.stl";
   std::ofstream f(path);
   f.precision(17);
   f << "solid surface\n";
@@ -40,6 +44,7 @@ void write_ascii_stl(const std::string& path, const flow::WallSurface& surf) {
     f << "endloop\nendfacet\n";
   }
   f << "endsolid surface\n";
+  return path;
 }
 
 void run_until(flow::SphSolver& s, double t_end_us) {
@@ -250,10 +255,7 @@ TEST(UnstableRun, MessageNamesTheLowestPressureAndTheBackgroundPressure) {
 TEST(UserSurface, StlSeedsLikeTheBuiltInCapillary) {
   const flow::CapillaryProfile prof({20.0, 10.0, 10.0, 6.8, 3.2, 0.0, 10.0});
   const auto surf = flow::build_capillary_surface(prof, 0.5);
-  const std::string dir = tmpdir("stl");
-  fs::create_directories(dir);
-  const std::string stl = dir + "/capillary.stl";
-  write_ascii_stl(stl, surf);
+  const std::string stl = ascii_stl(surf, "stl");
   const auto loaded = flow::load_surface(stl, true);
   EXPECT_EQ(loaded.triangles.size(), surf.triangles.size());
   size_t caps = 0, caps_built = 0;
@@ -276,10 +278,7 @@ TEST(UserSurface, StlSeedsLikeTheBuiltInCapillary) {
 TEST(UserSurface, ResumeRebuildsTheSeededBox) {
   const flow::CapillaryProfile prof({12.0, 8.0, 8.0, 6.0, 2.0, 0.0, 6.0});
   const auto surf = flow::build_capillary_surface(prof, 0.5);
-  const std::string dir = tmpdir("stl_resume");
-  fs::create_directories(dir);
-  const std::string stl = dir + "/tube.stl";
-  write_ascii_stl(stl, surf);
+  const std::string stl = ascii_stl(surf, "stl_resume");
   std::ostringstream log;
   for (bool periodic : {true, false}) {
     SCOPED_TRACE(periodic ? "periodic_x" : "closed");

@@ -22,8 +22,9 @@ class CellGrid {
   // by cell then sweep the long axis of a capillary, and the cells a sweep revisits (three
   // layers across the long axis) stay small enough for the core's cache.
 
-  // Throws std::runtime_error when the particles (a walled axis) or the box (a periodic one) need
-  // more than kMaxCellsPerAxis cells along an axis, or more cells in all than max(kMinCellBudget, kCellsPerParticle x particles):
+  // Throws std::runtime_error when the particles (a walled axis) or the box (a periodic one)
+  // need more than kMaxCellsPerAxis cells along an axis, or more cells in all than
+  // max(kMinCellBudget, kCellsPerParticle x particles):
   // a particle far outside the domain (a run gone unstable, a corrupted state), not a scene.
   static constexpr double kMaxCellsPerAxis = 1 << 24, kMinCellBudget = 1 << 22, kCellsPerParticle = 64;
   CellGrid(const Box& box, double cell_size, Positions p);
