@@ -454,6 +454,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       const T rhoi = a.rho, inv_rhoi = a.inv_rho, Vi = a.m * a.inv_rho;
       const T gi = a.Vg;            // i's group (fluid record)
       const bool mem_i = gi < T(0);  // a membrane node: contact with every other group
+      const T mem_f = mem_i ? T(1) : T(0), all_f = diff_all ? T(1) : T(0);
       T ax = 0, ay = 0, az = 0, dr = 0;
       // padded list: fluid partners, then walls, each a whole number of SIMD vectors
       const std::uint32_t* J = pidx_.data() + poff_[i];
@@ -497,15 +498,22 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         T fp = -(a.pr2 + b.pr2[k]) * F;
         T same = T(1);
         if constexpr (kCells) {
+          // Groups are whole numbers (diffusion_group), so "same group" and "membrane node"
+          // are written as arithmetic on them, and mem_i and diff_all enter as loop-invariant
+          // factors: a comparison of two floats (gj == gi), or std::max with an invariant, in
+          // this loop stops GCC 12 vectorising it (measured: the coupled loop ran scalar, 2.4x
+          // the plasma loop's time per step).
           const T gj = b.Vg[k];
+          const T d_ij = std::abs(gj - gi);  // 0 in one group, >= 1 otherwise
           if constexpr (Contact) {
             // contact: a membrane node against any other group (0 elsewhere and beyond r_c)
-            const T touch = mem_i ? T(gj != gi) : T(gj < T(0));
+            const T other = std::min(T(1), d_ij), node = std::min(T(1), std::max(T(0), -gj));
+            const T touch = mem_f * other + (T(1) - mem_f) * node;
             const T s = std::max(T(0), T(1) - r * inv_rc);
             fp += touch * kc * s * s / std::max(r, r_min);
           }
           // density diffusion only within one group (one material of one cell, or the plasma)
-          same = diff_all ? T(1) : T(gj == gi);
+          same = all_f + (T(1) - all_f) * std::max(T(0), T(1) - d_ij);
         }
         // Morris viscosity: (mu_i + mu_j) (r . grad W) m_j / (rho_i rho_j r^2) = V_j (mu_i + mu_j) F / rho_i;
         // finite at r -> 0, so no regularising eta^2 is needed (0.01 h^2 biases it by ~1%).
