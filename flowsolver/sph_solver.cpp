@@ -485,6 +485,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       // particle with a membrane node among its partners: near_membrane_)
       const auto fluid_loop = [&](auto contact) {
       constexpr bool Contact = decltype(contact)::value;
+      const T rmin = r_min;  // std::max of a captured reference keeps GCC 12 from vectorising
       const Columns<T> b(B.data(), nf);
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
@@ -510,7 +511,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
             const T other = std::min(T(1), d_ij), node = std::min(T(1), std::max(T(0), -gj));
             const T touch = mem_f * other + (T(1) - mem_f) * node;
             const T s = std::max(T(0), T(1) - r * inv_rc);
-            fp += touch * kc * s * s / std::max(r, r_min);
+            fp += touch * kc * s * s / std::max(r, rmin);
           }
           // density diffusion only within one group (one material of one cell, or the plasma)
           same = all_f + (T(1) - all_f) * std::max(T(0), T(1) - d_ij);
@@ -542,6 +543,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       // Contact: with the membrane-wall contact term (membrane nodes only)
       const auto wall_loop = [&](auto contact) {
       constexpr bool Contact = decltype(contact)::value;
+      const T rmin = r_min;  // std::max of a captured reference keeps GCC 12 from vectorising
       const Columns<T> b(B.data(), nw);
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nw; ++k) {
@@ -553,7 +555,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         if constexpr (Contact) {
           // contact of a membrane node with the wall (walls: range contact_range_wall dp)
           const T r = std::sqrt(r2), s = std::max(T(0), T(1) - r * inv_rcw);
-          fp += kc * s * s / std::max(r, r_min);
+          fp += kc * s * s / std::max(r, rmin);
         }
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
