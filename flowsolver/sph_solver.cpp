@@ -501,9 +501,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         if constexpr (kCells) {
           // Groups are whole numbers (diffusion_group), so "same group" and "membrane node"
           // are written as arithmetic on them, and mem_i and diff_all enter as loop-invariant
-          // factors: a comparison of two floats (gj == gi), or std::max with an invariant, in
-          // this loop stops GCC 12 vectorising it (measured: the coupled loop ran scalar, 2.4x
-          // the plasma loop's time per step).
+          // factors: a comparison of two floats (gj == gi), or a std::max of a captured
+          // reference, in this loop stops GCC 12 vectorising it (measured: the coupled loop ran
+          // scalar, 2.4x the plasma loop's time per step; ARCHITECTURE.md, Cells).
           const T gj = b.Vg[k];
           const T d_ij = std::abs(gj - gi);  // 0 in one group, >= 1 otherwise
           if constexpr (Contact) {
