@@ -422,7 +422,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
   constexpr size_t kPrefetch = 2;  // measured: 2 particles ahead +7 %, 6 ahead +3 %
   const size_t n = p_.size();
   const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
-  const bool diff_all = prm_.diffusion_across;
+  const T all_f = prm_.diffusion_across ? T(1) : T(0);  // 1: density diffusion across groups too
   const bool node_contact = prm_.contact > 0 && !prm_.contact_surface;  // else MembraneContact's
   // contact force: acceleration per unit partner mass at r = 0, and 1 / range (fluid, walls)
   const T kc = static_cast<T>(contact_k());
@@ -454,7 +454,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       const T rhoi = a.rho, inv_rhoi = a.inv_rho, Vi = a.m * a.inv_rho;
       const T gi = a.Vg;            // i's group (fluid record)
       const bool mem_i = gi < T(0);  // a membrane node: contact with every other group
-      const T mem_f = mem_i ? T(1) : T(0), all_f = diff_all ? T(1) : T(0);
+      const T mem_f = mem_i ? T(1) : T(0);
       T ax = 0, ay = 0, az = 0, dr = 0;
       // padded list: fluid partners, then walls, each a whole number of SIMD vectors
       const std::uint32_t* J = pidx_.data() + poff_[i];
@@ -500,10 +500,10 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         T same = T(1);
         if constexpr (kCells) {
           // Groups are whole numbers (diffusion_group), so "same group" and "membrane node"
-          // are written as arithmetic on them, and mem_i and diff_all enter as loop-invariant
-          // factors: a comparison of two floats (gj == gi), or a std::max of a captured
-          // reference, in this loop stops GCC 12 vectorising it (measured: the coupled loop ran
-          // scalar, 2.4x the plasma loop's time per step; ARCHITECTURE.md, Cells).
+          // are written as arithmetic on them, and mem_i and diffusion_across enter as
+          // loop-invariant factors: a comparison of two floats (gj == gi), or a std::max of a
+          // captured reference, in this loop stops GCC 12 vectorising it (measured: the coupled
+          // loop ran scalar, 2.4x the plasma loop's time per step; ARCHITECTURE.md, Cells).
           const T gj = b.Vg[k];
           const T d_ij = std::abs(gj - gi);  // 0 in one group, >= 1 otherwise
           if constexpr (Contact) {
