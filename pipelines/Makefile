@@ -1,7 +1,7 @@
 # Pipelines: every study from a clean machine. Never prompts; stops at the first failure.
 #   make -C pipelines demo     install what is missing, build, run the main job (S0)
 #   make -C pipelines test     install, build, run the test suite (ctest, all but the label long)
-#   make -C pipelines test-long  the long tests (S1 quick at 5 and 10 Pa; S2 quick with five cells)
+#   make -C pipelines test-long  the long tests (S2 quick with five cells; a cell blocked by a long 2.5 um section)
 #   make -C pipelines s0       rest shape, paper preset (954 nodes)
 #   make -C pipelines s0-quick rest shape, quick preset (600 nodes)
 #   make -C pipelines s0-published   the published bending form, for comparison
@@ -95,8 +95,8 @@ fuzz: deps
 	    corpus-$$t 2>&1 | grep -v '^#[0-9]' | tail -n 12; exit $${PIPESTATUS[0]}) || exit 1; \
 	done
 
-# The tests too long for the suite (label long: S1 at 5 and 10 Pa, S2 at the quick preset with
-# five cells; about 20 and 25 minutes alone on 2 cores), one after the other.
+# The tests too long for the suite (label long: S2 at the quick preset with five cells, and one
+# cell blocked by a long 2.5 um section; about 11 and 26 minutes alone on 2 cores), one after the other.
 test-long: build
 	cd $(BUILD) && ctest --output-on-failure -L long
 
