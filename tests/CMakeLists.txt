@@ -56,14 +56,14 @@ add_test(NAME kill9_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill9.sh $<TA
 set_tests_properties(kill9_resume PROPERTIES LABELS cli)
 add_test(NAME flowsolver_signal_checkpoint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_signal.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(flowsolver_signal_checkpoint PROPERTIES LABELS cli)
-# S1 shear flow at the quick preset: 5 and 10 Pa to strain 3, two 2-thread runs (326 s on this
 add_executable(shear_tests test_shear.cpp)
 target_link_libraries(shear_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 target_compile_definitions(shear_tests PRIVATE RBC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# machine with the vectorised pair loop, issue #12; it had been label long while the coupled step
-# cost 1.8x more and it timed out at 50 minutes beside the S2 test). In the suite again, label
-# cells: PROCESSORS 2 keeps ctest -j 2 from starting another test beside it, COST starts it
-# first. (A list value such as "cells;slow" does not survive gtest_discover_tests' PROPERTIES:
+# S1 shear flow at the quick preset: 5 and 10 Pa to strain 3, two 2-thread runs (326 s on this
+# machine with the vectorised pair loop, issue #12, 370 s in a clean-clone CI run; it had been
+# label long while the coupled step cost 1.8x more and it timed out at 50 minutes beside the S2
+# test). In the suite again, label cells: PROCESSORS 2 keeps ctest -j 2 from starting another
+# test beside it, COST starts it first. (A list value such as "cells;slow" does not survive gtest_discover_tests' PROPERTIES:
 # it set the label cells only, so each group has one label.)
 gtest_discover_tests(shear_tests TEST_FILTER "ShearFlow.*" PROPERTIES LABELS cells COST 10000 PROCESSORS 2 TIMEOUT 2400
                      DISCOVERY_TIMEOUT 60)
