@@ -94,3 +94,6 @@ add_test(NAME s3_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/p
 set_tests_properties(s3_analysis PROPERTIES LABELS unit)
 add_test(NAME contact_coverage COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_contact_coverage.py)
 set_tests_properties(contact_coverage PROPERTIES LABELS unit)
+# Issue #12: the pair-lane counts of bench/cluster_efficiency.py (lists and cluster-pair schemes).
+add_test(NAME cluster_efficiency COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cluster_efficiency.py)
+set_tests_properties(cluster_efficiency PROPERTIES LABELS unit)

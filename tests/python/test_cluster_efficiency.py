@@ -1,0 +1,63 @@
+"""Tests of bench/cluster_efficiency.py (issue #12): the pair search against lattice counts, and the
+lane counts of today's lists and of the cluster schemes on a chain, counted by hand."""
+import os
+import sys
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench"))
+import cluster_efficiency as ce  # noqa: E402
+
+
+def lattice(n):
+    g = np.arange(n, dtype=float)
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+
+
+class Pairs(unittest.TestCase):
+    def test_periodic_lattice_has_six_neighbours_each(self):
+        n = 6
+        p = ce.unique_pairs(lattice(n), np.array([n, n, n], float), np.array([True, True, True]), 1.2)
+        self.assertEqual(len(p), 3 * n**3)
+        self.assertTrue(np.all(np.bincount(p.ravel(), minlength=n**3) == 6))
+        self.assertTrue(np.all(p[:, 0] < p[:, 1]))
+
+    def test_walled_axes_do_not_wrap(self):
+        n = 5
+        # periodic along x only: 3 n^3 pairs less the missing y and z wraps (n^2 each)
+        p = ce.unique_pairs(lattice(n), np.array([n, n, n], float), np.array([True, False, False]), 1.2)
+        self.assertEqual(len(p), 3 * n**3 - 2 * n**2)
+        p = ce.unique_pairs(lattice(n), np.array([n, n, n], float), np.array([False, False, False]), 1.2)
+        self.assertEqual(len(p), 3 * n**2 * (n - 1))
+
+
+class Lanes(unittest.TestCase):
+    # a chain of 16 particles, spacing 1, r 1.2: the pairs (k, k + 1), k = 0..14
+    n = 16
+    pairs = np.array([[k, k + 1] for k in range(15)])
+
+    def test_todays_lists(self):
+        # particles 0..14 have one partner each, padded to 8 lanes
+        e, g = ce.list_efficiency(self.pairs, self.n)
+        self.assertAlmostEqual(e, 15 / 120)
+        self.assertAlmostEqual(g, 120 / 15)
+
+    def test_cluster_pairs(self):
+        # clusters of 4: blocks (0,0) (0,1) (1,1) (1,2) (2,2) (2,3) (3,3), 16 lanes each
+        e, per = ce.cluster_pair_efficiency(self.pairs, np.arange(self.n), 4, 4)
+        self.assertAlmostEqual(e, 15 / (7 * 16))
+        self.assertAlmostEqual(per, 7 / 4)
+        # a reversed order holds the same blocks
+        e2, _ = ce.cluster_pair_efficiency(self.pairs, np.arange(self.n)[::-1].copy(), 4, 4)
+        self.assertAlmostEqual(e2, e)
+
+    def test_union_of_an_i_cluster(self):
+        # clusters {2c, 2c+1}: partners {2c+1, 2c+2} (the last: {15}), each padded to 8, 2 members
+        e, g = ce.union_efficiency(self.pairs, self.n, 2)
+        self.assertAlmostEqual(e, 15 / (2 * 8 * 8))
+        self.assertAlmostEqual(g, 64 / 15)
+
+
+if __name__ == "__main__":
+    unittest.main()
