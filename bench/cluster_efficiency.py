@@ -82,20 +82,37 @@ def rank_of(order):
     return rank
 
 
-def main(path):
+def read_state(path):
+    """Fluid positions, box lengths, periodic axes, the scene's [sph] table and the version, from a
+    flowsolver checkpoint (schema rbc-flow-checkpoint); exits with a message naming the file and
+    what is missing or wrong."""
     import h5py
-    with h5py.File(path, "r") as f:
-        P = f["particles"]
-        x = np.stack([P["x"][:], P["y"][:], P["z"][:]], axis=1)
-        fluid = P["species"][:] != WALL
-        lengths = f["box/hi"][:] - f["box/lo"][:]
-        periodic = f["box/periodic"][:].astype(bool)
-        scene = tomllib.loads(f.attrs["scene"].decode())
-        version = f.attrs["version"].decode()
-    sph = scene["sph"]
-    dp, h = sph["dp"], sph["h_factor"] * sph["dp"]
-    r_list = (2 + sph["skin"]) * h
-    xf = x[fluid]
+    try:
+        with h5py.File(path, "r") as f:
+            schema = f.attrs.get("schema")
+            schema = schema.decode() if isinstance(schema, bytes) else schema
+            if schema != "rbc-flow-checkpoint":
+                sys.exit(f"{path}: not a flowsolver checkpoint (attribute schema is {schema!r})")
+            P = f["particles"]
+            x = np.stack([P["x"][:], P["y"][:], P["z"][:]], axis=1)
+            fluid = P["species"][:] != WALL
+            lengths = f["box/hi"][:] - f["box/lo"][:]
+            periodic = f["box/periodic"][:].astype(bool)
+            text = lambda v: v.decode() if isinstance(v, bytes) else str(v)  # noqa: E731
+            sph = tomllib.loads(text(f.attrs["scene"]))["sph"]
+            version = text(f.attrs["version"])
+            dp, h_factor, skin = float(sph["dp"]), float(sph["h_factor"]), float(sph["skin"])
+    except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as e:
+        sys.exit(f"{path}: cannot read the particle state: {e}")
+    if not (x.ndim == 2 and len(fluid) == len(x) and np.all(np.isfinite(x)) and np.all(lengths > 0)
+            and dp > 0 and h_factor > 0 and skin >= 0):
+        sys.exit(f"{path}: positions, box or [sph] dp / h_factor / skin out of range")
+    return x[fluid], lengths, periodic, dp, h_factor * dp, skin, version
+
+
+def main(path):
+    xf, lengths, periodic, dp, h, skin, version = read_state(path)
+    r_list = (2 + skin) * h
     n = len(xf)
     pairs = unique_pairs(xf, lengths, periodic, r_list)
     d = xf[pairs[:, 0]] - xf[pairs[:, 1]]

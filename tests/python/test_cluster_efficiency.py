@@ -59,5 +59,23 @@ class Lanes(unittest.TestCase):
         self.assertAlmostEqual(g, 64 / 15)
 
 
+class BadInput(unittest.TestCase):
+    def test_a_file_that_is_not_a_checkpoint_names_itself(self):
+        import tempfile
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "not_a_checkpoint.h5")
+            with open(path, "w") as f:
+                f.write("text\n")
+            with self.assertRaises(SystemExit) as e:
+                ce.read_state(path)
+            self.assertIn(path, str(e.exception))
+            import h5py
+            with h5py.File(path, "w") as f:  # HDF5, but not flowsolver's checkpoint schema
+                f.attrs["schema"] = "rbc-membrane"
+            with self.assertRaises(SystemExit) as e:
+                ce.read_state(path)
+            self.assertIn("not a flowsolver checkpoint", str(e.exception))
+
+
 if __name__ == "__main__":
     unittest.main()
