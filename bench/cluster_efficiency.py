@@ -10,7 +10,7 @@ per-partner gather, but its lanes include every member pair of such a cluster pa
 counts, for one state:
   - today's lists: useful pairs / padded lanes, and gathered records per useful pair;
   - j-cluster pairs (ci x cj): useful pairs / lanes, for the checkpoint's order (the solver's cell
-    sort) and for finer orders (columns of a finer grid, sorted along z, as nbnxm does);
+    sort) and for nbnxm's order (columns of a finer grid in x and y, each sorted along z);
   - i-clusters over the union of their members' half lists (one gather per union partner for all
     members, pairs with j <= i masked): useful pairs / lanes, and gathers per useful pair.
 A pair is "useful" when it is within r_l (the list radius); the fraction of those within the
@@ -71,9 +71,10 @@ def union_efficiency(pairs, n, ci):
 
 
 def column_order(x, cell):
-    """nbnxm's order: columns of a grid of edge `cell` in y and z (x slowest), sorted along z."""
-    g = np.floor((x - x.min(axis=0)) / cell).astype(int)
-    return np.lexsort((x[:, 2], g[:, 1], g[:, 2], g[:, 0]))
+    """nbnxm's order: columns of a grid of edge `cell` in x and y (x slowest), each sorted along z
+    (clusters are cut from this order without padding each column to whole clusters)."""
+    g = np.floor((x[:, :2] - x[:, :2].min(axis=0)) / cell).astype(int)
+    return np.lexsort((x[:, 2], g[:, 1], g[:, 0]))
 
 
 def rank_of(order):
@@ -83,9 +84,10 @@ def rank_of(order):
 
 
 def read_state(path):
-    """Fluid positions, box lengths, periodic axes, the scene's [sph] table and the version, from a
-    flowsolver checkpoint (schema rbc-flow-checkpoint); exits with a message naming the file and
-    what is missing or wrong."""
+    """From a flowsolver checkpoint (schema rbc-flow-checkpoint): the fluid particles' positions (in
+    the stored order), the box's edge lengths and periodic axes, dp, h and the list skin (from the
+    stored scene) and the version; exits with a message naming the file and what is missing or
+    wrong."""
     import h5py
     try:
         with h5py.File(path, "r") as f:
