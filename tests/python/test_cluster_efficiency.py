@@ -59,6 +59,18 @@ class Lanes(unittest.TestCase):
         self.assertAlmostEqual(g, 64 / 15)
 
 
+class ColumnOrder(unittest.TestCase):
+    def test_columns_in_x_and_y_each_sorted_along_z(self):
+        # four columns of edge 1 (x in [0, 1) or [1, 2), y in [0, 1) or [1, 2)), z shuffled
+        x = np.array([[1.5, 0.2, 3.0], [0.5, 0.2, 2.0], [1.5, 0.2, 1.0], [0.5, 1.7, 0.0],
+                      [0.5, 0.2, 5.0], [1.5, 1.7, 4.0]])
+        order = ce.column_order(x, 1.0)
+        # x slowest, then y, each column along z: (x0, y0) z 2, 5; (x0, y1) z 0; (x1, y0) z 1, 3;
+        # (x1, y1) z 4 (a grid of cells in z as well would put z 0 first)
+        np.testing.assert_array_equal(order, [1, 4, 3, 2, 0, 5])
+        np.testing.assert_array_equal(ce.rank_of(order)[order], np.arange(6))
+
+
 class BadInput(unittest.TestCase):
     def test_a_file_that_is_not_a_checkpoint_names_itself(self):
         import tempfile
