@@ -6,14 +6,21 @@
 Reads DIR/kb_<f>/ (the flow run of factor f: cells.csv, scene.toml, done) and DIR/rest_kb_<f>/
 (the same cells with no flow for --rest-time ms), and DIR/frames/ (render_cells.py's frames, if
 any), and writes into DIR
-  s4.csv           every sample of every flow run: factor, cell, time, centre x, DI, E_total, E_b/K_b
+  s4.csv           every sample of every flow run: factor, cell, time, centre x, DI, E_total, E_b/K_b,
+                   E_B, E_B/E_B(0)
   s4_summary.csv   per factor: run state, end time, the average over the RBCs of their largest total
-                   energy and of their largest E_b/K_b, both over the common window [0, T_c] (T_c: the
-                   shortest flow run's last sample, so that factors are compared at the same times)
-                   and over the whole run, and the rest check (DI and E_b/K_b at 0 and at the end)
+                   energy, of their largest E_b/K_b and of their largest E_B/E_B(0), each over the
+                   common window [0, T_c] (T_c: the shortest flow run's last sample, so that factors are
+                   compared at the same times) and over the whole run, and the rest check (DI and
+                   E_b/K_b at 0 and at the end)
   s4.md            the same as a table, plus what the rest check says
   s4_energy.png    each RBC's total membrane energy against time, one panel per factor
-  s4_vs_kb.png     the averages of the largest total energy and of the largest E_b/K_b against the factor
+  s4_vs_kb.png     the averages of the largest total energy, E_b/K_b and E_B/E_B(0) against the factor
+
+E_b/K_b is MODEL.md's measure (the published form's sum over edges of tan^2 of each edge's angle
+change from the rest shape); E_B/E_B(0) is the bending energy the membrane forces come from (the
+run's bending form, E_bending_J) over its value at t = 0, the rest shape's. The two can disagree:
+edge-angle changes that cancel in a node's sum cost the discrete Helfrich form nothing.
   s4_shapes.png    the rendered frames as one panel (rows: factors, columns: times), when DIR/frames exists
 """
 import argparse
@@ -24,7 +31,17 @@ import os
 import runs
 
 WHO = "s4.py"
-COLUMNS = ["time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um"]
+COLUMNS = ["time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um", "E_bending_J"]
+
+
+def add_bending_ratio(cells, where):
+    """Each cell's E_bending_J over its value at the first sample, as the column Eb_ratio."""
+    for cell, s in cells.items():
+        e0 = s["E_bending_J"][0]
+        if not e0 > 0:
+            raise SystemExit(f"{WHO}: {where}: cell {cell}: bending energy at the first sample is {e0!r}, "
+                             "expected > 0 (the rest shape's)")
+        s["Eb_ratio"] = [e / e0 for e in s["E_bending_J"]]
 
 
 def largest(series, key, t_max=math.inf):
@@ -45,6 +62,7 @@ def read_flow(study, f, past):
     sc = runs.scene(d, WHO)
     throat = runs.scene_value(sc, "capillary.constriction_x", d, WHO)
     case["version"], case["cells"] = runs.cells(d, WHO, COLUMNS)
+    add_bending_ratio(case["cells"], os.path.join(d, "cells.csv"))
     lead = case["cells"][min(case["cells"])]
     if case["state"] == "finished":
         case["state"] = "done" if lead["x_um"][-1] - throat >= past - 0.5 else "stopped at the time cap"
@@ -81,7 +99,8 @@ def main(argv=None):
 
     summary = [["kb_factor", "state", "t_end_ms", "wall_s", "mean_max_E_total_J_common", "mean_max_Eb_over_Kb_um_common",
                 "mean_max_E_total_J_run", "mean_max_Eb_over_Kb_um_run", "t_common_ms", "rest_state", "rest_DI_start",
-                "rest_DI_end", "rest_Eb_over_Kb_start_um", "rest_Eb_over_Kb_end_um"]]
+                "rest_DI_end", "rest_Eb_over_Kb_start_um", "rest_Eb_over_Kb_end_um", "mean_max_EB_ratio_common",
+                "mean_max_EB_ratio_run"]]
     for c, r in zip(cases, rests):
         row = [runs.fmt(c["factor"]), c["state"]]
         if c["cells"]:
@@ -89,11 +108,14 @@ def main(argv=None):
             c["Eb_common"], _ = largest(c["cells"], "Eb_over_Kb_um", t_c)
             c["E_run"], _ = largest(c["cells"], "E_total_J")
             c["Eb_run"], _ = largest(c["cells"], "Eb_over_Kb_um")
+            c["R_common"], _ = largest(c["cells"], "Eb_ratio", t_c)
+            c["R_run"], _ = largest(c["cells"], "Eb_ratio")
             c["t_end"] = c["cells"][min(c["cells"])]["time_ms"][-1]
             row += [c["t_end"], c["wall"], c["E_common"], c["Eb_common"], c["E_run"], c["Eb_run"], t_c]
         else:
             row += [""] * 7
         row += [r["state"]] + ([r["DI0"], r["DI1"], r["Eb0"], r["Eb1"]] if "DI0" in r else [""] * 4)
+        row += [c["R_common"], c["R_run"]] if c["cells"] else [""] * 2
         summary.append(row)
 
     versions = sorted({c["version"] for c in ran if c["version"]} | {r["version"] for r in rests if r.get("version")})
@@ -106,14 +128,19 @@ def main(argv=None):
              f"Largest energies are per RBC, averaged over the RBCs; {window}. Made by {', '.join(versions) or '?'}"
              + (" (MIXED VERSIONS)" if len(versions) > 1 else "") + ".", "",
              "| K_B factor | run | t end (ms) | wall (s) | mean max E_total, t <= T_c (J) | mean max E_b/K_b, t <= T_c (um) "
-             "| mean max E_total, run (J) | mean max E_b/K_b, run (um) |", "|---|---|---|---|---|---|---|---|"]
+             "| mean max E_total, run (J) | mean max E_b/K_b, run (um) | mean max E_B/E_B(0), t <= T_c "
+             "| mean max E_B/E_B(0), run |", "|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
         if c["cells"]:
             lines.append(f"| {runs.fmt(c['factor'])} | {c['state']} | {c['t_end']:.4f} | {c['wall']:.0f} | "
-                         f"{c['E_common']:.4e} | {c['Eb_common']:.4f} | {c['E_run']:.4e} | {c['Eb_run']:.4f} |")
+                         f"{c['E_common']:.4e} | {c['Eb_common']:.4f} | {c['E_run']:.4e} | {c['Eb_run']:.4f} | "
+                         f"{c['R_common']:.4f} | {c['R_run']:.4f} |")
         else:
-            lines.append(f"| {runs.fmt(c['factor'])} | {c['state']} | - | - | - | - | - | - |")
-    lines += ["", f"Rest check: the same five cells with no flow for {a.rest_time:g} ms (cell averages). A factor far "
+            lines.append(f"| {runs.fmt(c['factor'])} | {c['state']} | - | - | - | - | - | - | - | - |")
+    lines += ["", "E_b/K_b: MODEL.md's sum over edges of tan^2 of half each edge's angle change from the rest "
+              "shape; E_B/E_B(0): the bending energy of the run's own bending form over the rest shape's, the "
+              "energy the bending forces come from. Edge-angle changes that cancel in a node's sum raise the "
+              "first and cost the discrete Helfrich form nothing.", "", f"Rest check: the same five cells with no flow for {a.rest_time:g} ms (cell averages). A factor far "
               "from 1 starts the cells out of equilibrium: DI and E_b/K_b move away from the rest shape's.", "",
               "| K_B factor | rest run | DI at 0 | DI at end | change | E_b/K_b at 0 (um) | E_b/K_b at end (um) |",
               "|---|---|---|---|---|---|---|"]
@@ -148,10 +175,11 @@ def main(argv=None):
     fig.tight_layout()
     runs.save_figure(fig, os.path.join(a.study, "s4_energy.png"))
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(14, 3.8))
     have = [c for c in cases if c["cells"]]
     for key, run_key, ax, lab in (("E_common", "E_run", ax1, "mean of the RBCs' largest total energy (J)"),
-                                  ("Eb_common", "Eb_run", ax2, "mean of the RBCs' largest E_b/K_b (um)")):
+                                  ("Eb_common", "Eb_run", ax2, "mean of the RBCs' largest E_b/K_b (um)"),
+                                  ("R_common", "R_run", ax3, "mean of the RBCs' largest E_B / E_B(0)")):
         ax.plot([c["factor"] for c in have], [c[key] for c in have], "o-", label=f"t <= T_c = {t_c:.3f} ms")
         ax.plot([c["factor"] for c in have], [c[run_key] for c in have], "s--", label="whole run")
         ax.set_xscale("log")
@@ -194,11 +222,13 @@ def main(argv=None):
     tmp = os.path.join(a.study, "s4.csv.tmp")
     with open(tmp, "w", newline="") as out:
         w = csv.writer(out)
-        w.writerow(["kb_factor", "cell", "time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um"])
+        w.writerow(["kb_factor", "cell", "time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um", "E_bending_J",
+                    "EB_over_EB0"])
         for c in cases:
             for cell, s in sorted(c["cells"].items()):
-                for t, x, di, e, eb in zip(s["time_ms"], s["x_um"], s["DI"], s["E_total_J"], s["Eb_over_Kb_um"]):
-                    w.writerow([runs.fmt(c["factor"]), cell, t, x, di, e, eb])
+                for t, x, di, e, eb, b, r in zip(s["time_ms"], s["x_um"], s["DI"], s["E_total_J"], s["Eb_over_Kb_um"],
+                                                 s["E_bending_J"], s["Eb_ratio"]):
+                    w.writerow([runs.fmt(c["factor"]), cell, t, x, di, e, eb, b, r])
     os.replace(tmp, os.path.join(a.study, "s4.csv"))
     with open(os.path.join(a.study, "s4_summary.csv.tmp"), "w", newline="") as out:
         csv.writer(out).writerows(summary)

@@ -55,6 +55,11 @@ for f in ("1", "10"):
     per = [max(e for e, c, t in zip(h["energy_total"], h["cell"], h["time"]) if c == k and t <= t_c + 1e-12)
            for k in cells]
     close(float(summ[f]["mean_max_E_total_J_common"]), sum(per) / len(per), f"S4 x{f} mean max E_total")
+    ratio = []
+    for k in cells:
+        eb = [e for e, c, t in zip(h["energy_bending"], h["cell"], h["time"]) if c == k and t <= t_c + 1e-12]
+        ratio.append(max(eb) / eb[0])
+    close(float(summ[f]["mean_max_EB_ratio_common"]), sum(ratio) / len(ratio), f"S4 x{f} mean max E_B/E_B(0)")
     assert summ[f]["rest_state"] == "finished", summ[f]
 assert float(summ["10"]["mean_max_E_total_J_common"]) > float(summ["1"]["mean_max_E_total_J_common"]), summ
 print("ok: S4 mean max E_total x1", summ["1"]["mean_max_E_total_J_common"], "x10", summ["10"]["mean_max_E_total_J_common"])
