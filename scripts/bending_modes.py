@@ -12,7 +12,10 @@ Reads RUN_DIR/cells_000000.vtp (the rest shapes at t = 0) and RUN_DIR/cells_<FRA
   cancel      sum_nodes |sum_edges L dtheta| / sum_nodes sum_edges L |dtheta|: 1 when every edge angle at
               a node changes the same way, near 0 when the changes cancel in the node's sum (changes the
               Helfrich form, which sees only that sum, does not resist)
-  >60deg      the number of edges whose angle changed by more than 60 degrees
+  >60deg      the number of edges whose angle changed by more than 60 degrees: how many of them turned
+              more convex and more concave, their mean angle at rest (deg), and their mean distance at rest
+              from the rest shape's symmetry axis (its axis of the largest moment of inertia) over the
+              largest such distance
   top10%      the share of Eb/Kb carried by the 10 % of edges that carry most
   smooth k    Eb/Kb after k Taubin smoothing passes (lambda 0.5, mu -0.53) of both the rest and the
               deformed mesh: what is left once mesh-scale roughness is smoothed away
@@ -24,6 +27,8 @@ the factor").
 import argparse
 import os
 import sys
+
+import math
 
 import numpy as np
 
@@ -61,8 +66,9 @@ def signed_angles(x, tris, table):
     return np.where(below, angle, -angle), np.linalg.norm(x[edges[:, 1]] - x[edges[:, 0]], axis=1)
 
 
-def measures(x_rest, x, tris):
-    """The dict of the measures of the module docstring (without the smoothing)."""
+def measures(x_rest, x, tris, big=math.pi / 3):
+    """The dict of the measures of the module docstring (without the smoothing); `big`: the angle
+    change (rad) above which an edge counts in >60deg and the entries after it."""
     table = edge_table(tris)
     th0, _ = signed_angles(x_rest, tris, table)
     th, length = signed_angles(x, tris, table)
@@ -83,12 +89,26 @@ def measures(x_rest, x, tris):
     node_area = np.zeros(n)
     np.add.at(node_area, tris.ravel(), np.repeat(area / 3, 3))
     used = node_area > 0
+    # where the edges that turned most sit on the rest shape: distance from its symmetry axis
+    xr = np.asarray(x_rest, float)
+    used_nodes = np.unique(tris)
+    centre = xr[used_nodes].mean(axis=0)
+    q = xr[used_nodes] - centre
+    inertia = np.eye(3) * np.sum(q * q) - q.T @ q
+    axis = np.linalg.eigh(inertia)[1][:, -1]  # the largest moment: a disc's symmetry axis
+    radial = lambda p: np.linalg.norm((p - centre) - np.outer((p - centre) @ axis, axis), axis=1)
+    mid_r = radial(0.5 * (xr[edges[:, 0]] + xr[edges[:, 1]]))
+    turned = np.abs(d) > big
     eb = per_edge.sum()
     top = np.sort(per_edge)[::-1][: max(1, len(per_edge) // 10)].sum()
     return {"Eb/Kb": eb,
             "EH/kappa": float(np.sum(total[used] ** 2 / (8 * node_area[used]))),
             "cancel": float(np.abs(signed).sum() / absolute.sum()) if absolute.sum() > 0 else float("nan"),
-            ">60deg": int(np.sum(np.abs(d) > np.pi / 3)),
+            ">60deg": int(np.sum(turned)),
+            "convex": int(np.sum(turned & (d > 0))),
+            "concave": int(np.sum(turned & (d < 0))),
+            "rest angle": float(np.degrees(np.mean(th0[turned]))) if turned.any() else float("nan"),
+            "rest radius": float(np.mean(mid_r[turned]) / radial(xr[used_nodes]).max()) if turned.any() else float("nan"),
             "top10%": float(top / eb) if eb > 0 else float("nan")}
 
 
@@ -151,7 +171,9 @@ def main(argv=None):
         m = measures(x0, x, tris)
         sm = [measures(taubin(x0, tris, k), taubin(x, tris, k), tris)["Eb/Kb"] for k in passes]
         print(f"frame {f}: Eb/Kb {m['Eb/Kb']:.2f} um, EH/kappa {m['EH/kappa']:.2f}, cancel {m['cancel']:.3f}, "
-              f">60deg {m['>60deg']}, top10% {100 * m['top10%']:.0f} %, "
+              f">60deg {m['>60deg']} ({m['convex']} more convex, {m['concave']} more concave; at rest "
+              f"{m['rest angle']:.0f} deg, {m['rest radius']:.2f} of the largest distance from the axis), "
+              f"top10% {100 * m['top10%']:.0f} %, "
               + ", ".join(f"smooth {k} {v:.2f}" for k, v in zip(passes, sm)))
 
 

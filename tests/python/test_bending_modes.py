@@ -66,6 +66,9 @@ class Measures(unittest.TestCase):
         self.assertAlmostEqual(m["Eb/Kb"], 0.5 * math.tan(phi / 2) ** 2)
         self.assertEqual(m["cancel"], 1.0)
         self.assertEqual(m[">60deg"], 0)
+        m = bm.measures(rest, down, tris, big=0.5)
+        self.assertEqual((m[">60deg"], m["convex"], m["concave"]), (1, 1, 0))
+        self.assertAlmostEqual(m["rest angle"], 0.0)
 
     def test_cancellation(self):
         flat, tris = fan([0.0] * 6)
@@ -75,6 +78,11 @@ class Measures(unittest.TestCase):
         m = bm.measures(flat, saddle, tris)
         self.assertAlmostEqual(m["cancel"], 0.5)  # numerator 6 |L dtheta| (ring), denominator 12
         self.assertGreater(m["Eb/Kb"], 0)
+        m = bm.measures(flat, saddle, tris, big=0.1)  # three ridges, three valleys, all spokes of the hexagon
+        self.assertEqual((m[">60deg"], m["convex"], m["concave"]), (6, 3, 3))
+        self.assertAlmostEqual(m["rest radius"], 0.5)  # spoke midpoints at 0.5 from the hexagon's axis, ring at 1
+        m = bm.measures(flat, cone, tris, big=0.1)  # the ring raised on the side the normals point to: a bowl
+        self.assertEqual((m["convex"], m["concave"]), (0, 6))
 
     def test_bad_file(self):
         with tempfile.TemporaryDirectory() as d:
