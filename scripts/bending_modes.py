@@ -25,10 +25,9 @@ where the surface is convex (MODEL.md §1). Used for the S4 finding in README (S
 the factor").
 """
 import argparse
+import math
 import os
 import sys
-
-import math
 
 import numpy as np
 
@@ -52,13 +51,18 @@ def edge_table(tris):
     return key[i], np.stack([owner[i], owner[i + 1]], axis=1), far[i + 1]
 
 
+def _cross(x, tris):
+    """Per triangle (p1 - p0) x (p2 - p0): the outward normal times twice the area."""
+    return np.cross(x[tris[:, 1]] - x[tris[:, 0]], x[tris[:, 2]] - x[tris[:, 0]])
+
+
 def signed_angles(x, tris, table):
     """(theta (E,), edge length (E,)): the angle between the two triangles' outward normals, > 0 where
     convex; the triangles are taken to be wound outward (counter-clockwise seen from outside)."""
     x = np.asarray(x, float)
     tris = np.asarray(tris)
     edges, pair, far = table
-    n = np.cross(x[tris[:, 1]] - x[tris[:, 0]], x[tris[:, 2]] - x[tris[:, 0]])
+    n = _cross(x, tris)
     n /= np.linalg.norm(n, axis=1)[:, None]
     n1, n2 = n[pair[:, 0]], n[pair[:, 1]]
     angle = np.arctan2(np.linalg.norm(np.cross(n1, n2), axis=1), np.einsum("ij,ij->i", n1, n2))
@@ -69,8 +73,11 @@ def signed_angles(x, tris, table):
 def measures(x_rest, x, tris, big=math.pi / 3):
     """The dict of the measures of the module docstring (without the smoothing); `big`: the angle
     change (rad) above which an edge counts in >60deg and the entries after it."""
+    tris = np.asarray(tris)
+    x = np.asarray(x, float)
+    xr = np.asarray(x_rest, float)
     table = edge_table(tris)
-    th0, _ = signed_angles(x_rest, tris, table)
+    th0, _ = signed_angles(xr, tris, table)
     th, length = signed_angles(x, tris, table)
     d = th - th0
     per_edge = 0.5 * length * np.tan(d / 2) ** 2
@@ -83,14 +90,11 @@ def measures(x_rest, x, tris, big=math.pi / 3):
         np.add.at(signed, edges[:, k], length * d)
         np.add.at(absolute, edges[:, k], length * np.abs(d))
         np.add.at(total, edges[:, k], length * th)
-    tris = np.asarray(tris)
-    xa = np.asarray(x, float)
-    area = 0.5 * np.linalg.norm(np.cross(xa[tris[:, 1]] - xa[tris[:, 0]], xa[tris[:, 2]] - xa[tris[:, 0]]), axis=1)
+    area = 0.5 * np.linalg.norm(_cross(x, tris), axis=1)
     node_area = np.zeros(n)
     np.add.at(node_area, tris.ravel(), np.repeat(area / 3, 3))
     used = node_area > 0
     # where the edges that turned most sit on the rest shape: distance from its symmetry axis
-    xr = np.asarray(x_rest, float)
     used_nodes = np.unique(tris)
     centre = xr[used_nodes].mean(axis=0)
     q = xr[used_nodes] - centre

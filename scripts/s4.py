@@ -16,12 +16,12 @@ any), and writes into DIR
   s4.md            the same as a table, plus what the rest check says
   s4_energy.png    each RBC's total membrane energy against time, one panel per factor
   s4_vs_kb.png     the averages of the largest total energy, E_b/K_b and E_B/E_B(0) against the factor
+  s4_shapes.png    the rendered frames as one panel (rows: factors, columns: times), when DIR/frames exists
 
 E_b/K_b is MODEL.md's measure (the published form's sum over edges of tan^2 of each edge's angle
 change from the rest shape); E_B/E_B(0) is the bending energy the membrane forces come from (the
 run's bending form, E_bending_J) over its value at t = 0, the rest shape's. The two can disagree:
 edge-angle changes that cancel in a node's sum cost the discrete Helfrich form nothing.
-  s4_shapes.png    the rendered frames as one panel (rows: factors, columns: times), when DIR/frames exists
 """
 import argparse
 import csv
@@ -140,7 +140,8 @@ def main(argv=None):
     lines += ["", "E_b/K_b: MODEL.md's sum over edges of tan^2 of half each edge's angle change from the rest "
               "shape; E_B/E_B(0): the bending energy of the run's own bending form over the rest shape's, the "
               "energy the bending forces come from. Edge-angle changes that cancel in a node's sum raise the "
-              "first and cost the discrete Helfrich form nothing.", "", f"Rest check: the same five cells with no flow for {a.rest_time:g} ms (cell averages). A factor far "
+              "first and cost the discrete Helfrich form nothing.", "",
+              f"Rest check: the same five cells with no flow for {a.rest_time:g} ms (cell averages). A factor far "
               "from 1 starts the cells out of equilibrium: DI and E_b/K_b move away from the rest shape's.", "",
               "| K_B factor | rest run | DI at 0 | DI at end | change | E_b/K_b at 0 (um) | E_b/K_b at end (um) |",
               "|---|---|---|---|---|---|---|"]

@@ -94,8 +94,9 @@ add_test(NAME s3_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/p
 set_tests_properties(s3_analysis PROPERTIES LABELS unit)
 add_test(NAME contact_coverage COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_contact_coverage.py)
 set_tests_properties(contact_coverage PROPERTIES LABELS unit)
-# Issue #12: the pair-lane counts of bench/cluster_efficiency.py (lists and cluster-pair schemes).
+# Issue #10 (S4): the per-edge bending diagnostic scripts/bending_modes.py on exact small meshes.
 add_test(NAME bending_modes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bending_modes.py)
 set_tests_properties(bending_modes PROPERTIES LABELS unit)
+# Issue #12: the pair-lane counts of bench/cluster_efficiency.py (lists and cluster-pair schemes).
 add_test(NAME cluster_efficiency COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cluster_efficiency.py)
 set_tests_properties(cluster_efficiency PROPERTIES LABELS unit)
