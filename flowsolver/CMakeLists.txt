@@ -5,6 +5,7 @@ add_library(flowsolver_lib
   seeding.cpp
   sph_solver.cpp
   viscous_bound.cpp
+  viscous_substeps.cpp
   cells.cpp
   membrane_contact.cpp
   wall_distance.cpp

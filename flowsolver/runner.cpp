@@ -414,6 +414,10 @@ RunStatus Runner::run() {
     std::fprintf(stdout, "cells: leading cell %s\n", monitor_->outcome(finished_).c_str());
   }
   if (status != RunStatus::unstable) write_checkpoint(ckpath);
+  if (solver_->substep_steps > 0)
+    std::fprintf(stdout, "viscosity sub-steps: the excess over %.4g Pa s in %.3g sub-steps per step (%ld steps)\n",
+                 solver_->params().mu_explicit * 1e-3, double(solver_->substeps) / double(solver_->substep_steps),
+                 solver_->substep_steps);
   if (!series_.viscous_bound.empty())
     std::fprintf(stdout, "viscous step: sph.viscous_number %.4g, Gershgorin bound %.4g (lowest of %zu samples)\n",
                  solver_->params().visc,

@@ -67,6 +67,12 @@ const config::Schema& schema() {
          "dt <= viscous_number h^2 / nu_max. 0.17 is below the Gershgorin bound of the discrete viscous operator "
          "(0.1766 on a cubic lattice, 0.177-0.182 in the S2 and S1 quick runs; each run records it in flow.h5 and warns if "
          "the number is above it); Morris's 0.125 is the earlier default (README, Time step).");
+    s.add({"sph.viscosity_substeps", Type::boolean, false, "",
+           "Integrate the viscosity above the plasma's (the cytoplasm's excess) in sub-steps of each step, so that "
+           "the step's viscous limit is the plasma's: the automatic sound speed then falls to MODEL.md's rule "
+           "(no longer raised to the cytoplasm's viscous step) and the step to its CFL limit. Pays where the rule's "
+           "sound speed is enough: S2 at dp 0.4 (density errors below 1 %); not for S1 or a blocking stenosis "
+           "(README, Time step: the cytoplasm's viscosity in sub-steps).", {}, {}});
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
     s.add({"sph.precision", Type::string, std::string("mixed"), "",
@@ -307,6 +313,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   p.skin = cfg.real("sph.skin");
   p.mixed_precision = cfg.string("sph.precision") == "mixed";
   p.diffusion_across = cfg.boolean("sph.diffusion_across_membranes");
+  if (cfg.boolean("sph.viscosity_substeps")) p.mu_explicit = cfg.real("fluid.plasma_viscosity") * Pa_s;
   if (cfg.string("cells.layout") != "none") {
     p.contact = cfg.real("cells.contact_strength");
     p.contact_range = cfg.real("cells.contact_range");
@@ -339,7 +346,10 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     const double c_rule = std::max(10.0 * u, std::sqrt(stress / (0.01 * S[0].rho0)));
     double nu = S[0].mu / S[0].rho0;
     if (cfg.string("cells.layout") != "none")
-      for (int k : {int(Species::cytoplasm), int(Species::membrane)}) nu = std::max(nu, S[k].mu / S[k].rho0);
+      for (int k : {int(Species::cytoplasm), int(Species::membrane)}) {
+        const double mu = p.mu_explicit > 0 ? std::min(S[k].mu, p.mu_explicit) : S[k].mu;  // the step's viscous limit's
+        nu = std::max(nu, mu / S[k].rho0);
+      }
     const double c_free = p.cfl * p.h / (p.visc * p.h * p.h / nu) - 2.0 * u;  // room for v_max up to 2 u
     c = std::max(c_rule, c_free);
     if (c <= 0) c = 1.0;

@@ -28,10 +28,16 @@ void SphSolver::initialize(bool from_reference) {
     query_.assign(p_.size(), 1);
     list_.build(box_, p_.reference_positions(), query_, p_.species_is_wall(), true);  // fluid partners, then walls
     pad_lists();
+    build_excess_operator();
     if (on_lists) on_lists();
   } else {
     rebuild(true);
     compute_forces();
+    if (excess_.active) {
+      // the first step's first kick takes these accelerations: the excess viscosity's over the
+      // step that the others give
+      excess_viscosity(choose_dt());
+    }
   }
   dt_ = choose_dt();
 }
@@ -54,6 +60,7 @@ void SphSolver::rebuild(bool sort) {
   query_.assign(p_.size(), 1);
   list_.build(box_, p_.positions(), query_, p_.species_is_wall(), true);  // fluid partners, then walls
   pad_lists();
+  build_excess_operator();
   if (on_lists) on_lists();
   ++rebuilds;  // counts the builds of the run (restored from a checkpoint)
   rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -81,6 +88,7 @@ double SphSolver::step() {
   }
   if (sph::max_displacement(box_, p_.positions(), p_.reference_positions()) > 0.5 * list_.skin()) rebuild(true);
   compute_forces();
+  excess_viscosity(dt);  // sph.viscosity_substeps (viscous_substeps.cpp)
   // kick (half)
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
@@ -333,7 +341,7 @@ void SphSolver::pack(bool walls) {
     q.cvz = static_cast<T>(wall ? p_.wvz[i] : sp.g[2]);
     q.pr2 = static_cast<T>(p_.p[i] / (p_.rho[i] * p_.rho[i]));
     q.Vg = static_cast<T>(wall ? p_.m[i] / p_.rho[i] : diffusion_group(p_.species[i], p_.cell[i]));
-    q.mu = static_cast<T>(wall ? mu_wall : sp.mu);
+    q.mu = static_cast<T>(wall ? mu_wall : mu_explicit_of(p_.species[i]));  // the excess: excess_viscosity
     q.dev = static_cast<T>(wall ? 0.0 : p_.rho[i] - sp.rho0);
     q.m = static_cast<T>(p_.m[i]);
     q.rho = static_cast<T>(p_.rho[i]);
@@ -677,7 +685,7 @@ std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) 
 double SphSolver::nu_max() const {
   double nu = 0;
   for (int k = 0; k < sph::kNumSpecies; ++k)
-    if (present_[k]) nu = std::max(nu, prm_.species[k].mu / prm_.species[k].rho0);
+    if (present_[k]) nu = std::max(nu, mu_explicit_of(k) / prm_.species[k].rho0);
   return nu;
 }
 

@@ -48,6 +48,11 @@ struct SphParams {
   // earlier rule: it leaves a patch of each triangle uncovered at r_c 0.5 dp).
   bool contact_surface = false;
   bool mixed_precision = true;  // pair loop in float (positions relative to the box), totals and state in double
+  // Viscosity above mu_explicit (> 0: sph.viscosity_substeps) is integrated apart from the pair
+  // loop (viscous_substeps.cpp): each species' viscosity splits into min(mu, mu_explicit), in the
+  // pair loop and the step's viscous limit, and the excess (the cytoplasm's over the plasma's),
+  // advanced in sub-steps within each step. 0: every viscosity in the pair loop.
+  double mu_explicit = 0;
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
 
@@ -80,6 +85,8 @@ class SphSolver {
   long steps = 0;
   long rebuilds = 0;
   double rebuild_seconds = 0;  // wall time in the list builds (re-sort, lists, hooks) of this process
+  long substeps = 0;          // sub-steps of the excess viscosity, this process (mu_explicit)
+  long substep_steps = 0;     // steps that had them
   double next_dt() const { return dt_; }
   const StepStats& stats() const { return stats_; }
   const SphParams& params() const { return prm_; }
@@ -157,7 +164,30 @@ class SphSolver {
     else return acc_;
   }
   double choose_dt();
-  double nu_max() const;  // the largest kinematic viscosity of the species present (the viscous limit's)
+  double nu_max() const;  // the largest explicit kinematic viscosity of the species present (the viscous limit's)
+  // species k's viscosity in the pair loop, and the excess integrated in sub-steps (mu_explicit)
+  double mu_explicit_of(int k) const;
+  double mu_excess_of(int k) const { return prm_.species[k].mu - mu_explicit_of(k); }
+
+  // The excess viscosity's operator (viscous_substeps.cpp): rows = the fluid particles with a pair
+  // of positive excess, each with all such partners (both directions; wall partners last), made
+  // at every list build; coefficients c_ij = V_i V_j (e_i + e_j) |W'(r)| / r of the step.
+  struct ExcessOperator {
+    std::vector<std::uint32_t> rows;
+    std::vector<std::uint64_t> off;  // rows.size() + 1
+    std::vector<std::uint32_t> col;
+    std::vector<double> k;           // c_ij / m_i
+    std::vector<double> u;           // sub-step velocities, 3 per particle (interleaved)
+    std::vector<double> next;        // the rows' next ones
+    std::vector<double> start;       // the rows' first ones
+    bool active = false;
+  };
+  ExcessOperator excess_;
+  void build_excess_operator();
+  // Adds to each row's acceleration (u - u0) / dt, u the velocities after the excess viscosity
+  // acts alone for dt on u0 = v + dt a (walls' mirrored velocities held), in
+  // m = ceil(dt max_i sum_j k_ij) explicit sub-steps: each one a convex combination, so stable.
+  void excess_viscosity(double dt);
 
  public:
   double contact_k() const;  // the contact acceleration per unit partner mass at r = 0

@@ -36,7 +36,7 @@ double SphSolver::viscous_bound() const {
       if (p_.is_wall(i)) continue;
       const auto nb = list_.of(i);
       const size_t nf = list_.split(i);  // fluid partners (half list), then walls
-      const double mu_i = prm_.species[p_.species[i]].mu;
+      const double mu_i = mu_explicit_of(p_.species[i]);  // the pair loop's
       for (size_t k = 0; k < nb.size(); ++k) {
         const size_t j = nb[k];
         const double dx = box_.wrap_delta(0, p_.x[i] - p_.x[j]), dy = box_.wrap_delta(1, p_.y[i] - p_.y[j]),
@@ -44,7 +44,7 @@ double SphSolver::viscous_bound() const {
         const double F = std::abs(kernel_.grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz)));
         if (F == 0) continue;
         const bool wall = k >= nf;
-        const double mu_j = wall ? mu_wall : prm_.species[p_.species[j]].mu;
+        const double mu_j = wall ? mu_wall : mu_explicit_of(p_.species[j]);
         G[i] += 2.0 * (p_.m[j] / p_.rho[j]) * (mu_i + mu_j) * F / p_.rho[i];
         if (!wall) G[j] += 2.0 * (p_.m[i] / p_.rho[i]) * (mu_i + mu_j) * F / p_.rho[j];
       }

@@ -17,7 +17,7 @@ add_test(NAME shapegen_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapege
 set_tests_properties(shapegen_bad_input PROPERTIES LABELS cli)
 
 # SPH and flowsolver.
-add_executable(flow_tests test_sph.cpp test_membrane_contact.cpp test_wall_penalty.cpp)
+add_executable(flow_tests test_sph.cpp test_membrane_contact.cpp test_wall_penalty.cpp test_viscous_substeps.cpp)
 target_link_libraries(flow_tests PRIVATE flowsolver_lib GTest::gtest_main)
 gtest_discover_tests(flow_tests PROPERTIES LABELS flow DISCOVERY_TIMEOUT 60)
 add_executable(flowsolver_tests test_flow.cpp)
