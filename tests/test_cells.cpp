@@ -277,17 +277,19 @@ TEST(Cells, AreaScaleMultipliesBothAreaModuli) {
 // Issue #13, item 2: also where the seeding adjusts dp to the periodic length (16.1 um: dp 0.5
 // -> 0.503125), which the resumed run used to recompute from the unadjusted dp (h and dt
 // differed: positions off by 1.8e-4 um after 120 steps). Item 7: a resume whose membrane file
-// changed since the run began is refused.
+// changed since the run began is refused. Also with the cytoplasm's viscosity in sub-steps
+// (sph.viscosity_substeps; their accelerations are in the checkpoint).
 TEST(Cells, CheckpointRoundTripWithCells) {
   omp_set_num_threads(1);
   std::ostringstream log;
-  for (const char* length : {"16", "16.1"}) {
-    SCOPED_TRACE(std::string("capillary.length = ") + length);
+  for (const auto& [length, substeps] : {std::pair{"16", false}, std::pair{"16.1", false}, std::pair{"16", true}}) {
+    SCOPED_TRACE(std::string("capillary.length = ") + length + (substeps ? ", viscosity sub-steps" : ""));
     auto base = tube("");
     base.pop_back();
     base.push_back("drive.inlet_pressure=100");
     base.push_back("run.end_time=1");
     base.push_back(std::string("capillary.length=") + length);
+    base.push_back(std::string("sph.viscosity_substeps=") + (substeps ? "true" : "false"));
     const int N = 40;
     auto with = [&](std::string dir, int steps) {
       auto v = base;
@@ -295,7 +297,8 @@ TEST(Cells, CheckpointRoundTripWithCells) {
       v.push_back("run.max_steps=" + std::to_string(steps));
       return v;
     };
-    const std::string da = tmpdir(std::string("cka") + length), db = tmpdir(std::string("ckb") + length);
+    const std::string tag = std::string(length) + (substeps ? "s" : "");
+    const std::string da = tmpdir("cka" + tag), db = tmpdir("ckb" + tag);
     flow::Runner a(scene(with(da, 2 * N)), log);
     ASSERT_EQ(a.run(), flow::RunStatus::finished);
     flow::Runner b(scene(with(db, N)), log);
@@ -304,6 +307,10 @@ TEST(Cells, CheckpointRoundTripWithCells) {
     EXPECT_EQ(c->scene().sph.dp, a.scene().sph.dp);
     EXPECT_EQ(c->scene().sph.h, a.scene().sph.h);
     ASSERT_EQ(c->run(), flow::RunStatus::finished);
+    if (substeps) {
+      EXPECT_EQ(a.solver().substep_steps, 2 * N + 1);  // every step, and the start's accelerations
+      EXPECT_EQ(c->solver().substep_steps, N);          // a resume keeps the stored ones
+    }
     const auto xa = a.scene().cells->positions(a.particles(), a.scene().box, 0);
     const auto xc = c->scene().cells->positions(c->particles(), c->scene().box, 0);
     EXPECT_TRUE((xa.array() == xc.array()).all()) << "largest difference " << (xa - xc).cwiseAbs().maxCoeff();
