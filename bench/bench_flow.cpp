@@ -10,7 +10,8 @@
 // Then the coupled case at a previous default against the current one, interleaved (A, B, A, B,
 // A, B; one run each), with their time steps, the medians and the ratio of wall seconds per
 // simulated microsecond: the viscous number 0.125 (issue #12) and the node-based membrane
-// contact (issue #9).
+// contact (issue #9) against the current defaults, and the cytoplasm's viscosity explicit (the
+// default) against sub-steps (sph.viscosity_substeps).
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -165,16 +166,20 @@ int main(int argc, char** argv) {
                   d, r.moving, r.wall, r.rate, 1e3 / r.rate, threads);
     std::printf("scaling: cost per particle-step at dp 0.33 / dp 0.5: %.3f\n", rows[0].second.rate / rows[2].second.rate);
   }
-  // A previous setting (A) against the current default (B), coupled, interleaved A, B, A, B, A, B
-  // (one run each): time steps, s per simulated us, the medians and their ratio.
-  const auto interleaved = [&](const std::string& override_a, const std::string& what) {
+  // A setting (A) against another (B; default: the current defaults), coupled, interleaved A, B,
+  // A, B, A, B (one run each): time steps, s per simulated us, the medians and their ratio.
+  const auto interleaved = [&](const std::string& override_a, const std::string& what,
+                                const std::string& override_b = "") {
     auto over = coupled_over;
     over.push_back(override_a);
     const auto cfg_a = config::Config::load(flow::schema(), "", over);
+    auto over_b = coupled_over;
+    if (!override_b.empty()) over_b.push_back(override_b);
+    const auto cfg_b = config::Config::load(flow::schema(), "", over_b);
     std::vector<double> a, b, ra_rate, rb_rate;
     double dt_a = 0, dt_b = 0;
     for (int rep = 0; rep < 3; ++rep) {
-      const Result ra = measure(cfg_a, threads, steps, 1), rb = measure(coupled, threads, steps, 1);
+      const Result ra = measure(cfg_a, threads, steps, 1), rb = measure(cfg_b, threads, steps, 1);
       a.push_back(ra.s_per_us);
       b.push_back(rb.s_per_us);
       ra_rate.push_back(ra.rate);
@@ -185,7 +190,7 @@ int main(int argc, char** argv) {
                   what.c_str(), rep + 1, ra.s_per_us, rb.s_per_us, ra.rate, rb.rate);
     }
     std::printf("coupled, %s: dt %.4e / %.4e us; medians %.3f / %.3f s per simulated us, %.3f / %.3f M "
-                "particle-steps/s; ratio of s per simulated us (current / previous) %.3f\n",
+                "particle-steps/s; ratio of s per simulated us (B / A) %.3f\n",
                 what.c_str(), dt_a, dt_b, median(a), median(b), median(ra_rate), median(rb_rate),
                 median(b) / median(a));
   };
@@ -195,6 +200,9 @@ int main(int argc, char** argv) {
   interleaved("sph.viscous_number=0.125", visc);
   // the membrane contact: node-based in the pair loop (the earlier rule) against the surface's
   interleaved("cells.contact_model=nodes", "contact nodes / " + coupled.string("cells.contact_model"));
+  // the cytoplasm's excess viscosity explicit (the default) against sub-steps (sph.viscosity_substeps;
+  // the automatic sound speed then follows MODEL.md's rule: README, Time step)
+  interleaved("sph.viscosity_substeps=false", "cytoplasm viscosity explicit / sub-steps", "sph.viscosity_substeps=true");
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   std::printf("peak memory (max RSS): %.1f MiB\n", ru.ru_maxrss / 1024.0);

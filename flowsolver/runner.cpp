@@ -414,10 +414,6 @@ RunStatus Runner::run() {
     std::fprintf(stdout, "cells: leading cell %s\n", monitor_->outcome(finished_).c_str());
   }
   if (status != RunStatus::unstable) write_checkpoint(ckpath);
-  if (solver_->substep_steps > 0)
-    std::fprintf(stdout, "viscosity sub-steps: the excess over %.4g Pa s in %.3g sub-steps per step (%ld steps)\n",
-                 solver_->params().mu_explicit * 1e-3, double(solver_->substeps) / double(solver_->substep_steps),
-                 solver_->substep_steps);
   if (!series_.viscous_bound.empty())
     std::fprintf(stdout, "viscous step: sph.viscous_number %.4g, Gershgorin bound %.4g (lowest of %zu samples)\n",
                  solver_->params().visc,
@@ -436,6 +432,13 @@ RunStatus Runner::run() {
     std::fprintf(stdout, "neighbour lists: %ld builds (every %.1f steps), %.1f s, %.1f %% of the wall time\n", builds,
                  double(solver_->steps - start_steps) / builds, solver_->rebuild_seconds - start_rebuild_s,
                  100 * (solver_->rebuild_seconds - start_rebuild_s) / wall);
+  if (solver_->substep_steps > 0)
+    std::fprintf(stdout,
+                 "viscosity sub-steps: the excess over %.4g Pa s, %zu pairs in %zu rows at the last list build, %.3g "
+                 "sub-steps per step (%ld steps), %.1f s, %.1f %% of the wall time\n",
+                 solver_->params().mu_explicit * 1e-3, solver_->excess_pairs(), solver_->excess_rows(),
+                 double(solver_->substeps) / double(solver_->substep_steps), solver_->substep_steps,
+                 solver_->substep_seconds, 100 * solver_->substep_seconds / wall);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux
   std::fprintf(stdout,

@@ -87,6 +87,9 @@ class SphSolver {
   double rebuild_seconds = 0;  // wall time in the list builds (re-sort, lists, hooks) of this process
   long substeps = 0;          // sub-steps of the excess viscosity, this process (mu_explicit)
   long substep_steps = 0;     // steps that had them
+  double substep_seconds = 0;  // wall time in them, this process (the operator's builds: rebuild_seconds)
+  size_t excess_pairs() const { return excess_.a.size(); }
+  size_t excess_rows() const { return excess_.rows.size(); }
   double next_dt() const { return dt_; }
   const StepStats& stats() const { return stats_; }
   const SphParams& params() const { return prm_; }
@@ -168,18 +171,22 @@ class SphSolver {
   // species k's viscosity in the pair loop, and the excess integrated in sub-steps (mu_explicit)
   double mu_explicit_of(int k) const;
   double mu_excess_of(int k) const { return prm_.species[k].mu - mu_explicit_of(k); }
+  std::array<double, sph::kNumSpecies> excess_table() const;
 
-  // The excess viscosity's operator (viscous_substeps.cpp): rows = the fluid particles with a pair
-  // of positive excess, each with all such partners (both directions; wall partners last), made
-  // at every list build; coefficients c_ij = V_i V_j (e_i + e_j) |W'(r)| / r of the step.
+  // The excess viscosity's operator (viscous_substeps.cpp), made at every list build: the pairs
+  // of positive excess (e_i + e_j > 0) from the half lists, fluid pairs then wall pairs, each
+  // with its coefficient c = V_i V_j (e_i + e_j) |W'(r)| / r of the step; and its rows, the fluid
+  // particles with such a pair, each listing its partners (both ways) and their pair.
   struct ExcessOperator {
+    std::vector<std::uint32_t> a, b;   // the pairs (b a wall for the last ones)
+    size_t fluid_pairs = 0;
+    std::vector<double> c;             // per pair
     std::vector<std::uint32_t> rows;
-    std::vector<std::uint64_t> off;  // rows.size() + 1
-    std::vector<std::uint32_t> col;
-    std::vector<double> k;           // c_ij / m_i
-    std::vector<double> u;           // sub-step velocities, 3 per particle (interleaved)
-    std::vector<double> next;        // the rows' next ones
-    std::vector<double> start;       // the rows' first ones
+    std::vector<std::uint64_t> off;    // rows.size() + 1
+    std::vector<std::uint32_t> col, pair;
+    std::vector<double> k;             // per row entry: c / m_i of the step
+    std::vector<double> u;             // sub-step velocities, 3 per particle (interleaved)
+    std::vector<double> start, next;   // the rows' first and next ones
     bool active = false;
   };
   ExcessOperator excess_;

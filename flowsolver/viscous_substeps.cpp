@@ -18,6 +18,8 @@
 // step's last kick, half in the next step's first) and a checkpoint stores with the rest: the
 // velocity then advances by the product of the two updates, v -> F (v + dt a).
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -32,99 +34,119 @@ double SphSolver::mu_explicit_of(int k) const {
   return prm_.mu_explicit > 0 ? std::min(mu, prm_.mu_explicit) : mu;
 }
 
-void SphSolver::build_excess_operator() {
+// each species' excess viscosity e (walls: 0; the pair loop gives them the plasma's)
+std::array<double, sph::kNumSpecies> SphSolver::excess_table() const {
+  std::array<double, sph::kNumSpecies> e{};
+  for (int k = 0; k < sph::kNumSpecies; ++k) e[k] = k == static_cast<int>(sph::Species::wall) ? 0.0 : mu_excess_of(k);
+  return e;
+}
+
+void SphSolver::build_excess_operator() {  // (its time is the list build's: rebuild_seconds)
   auto& E = excess_;
   E.active = false;
+  E.a.clear();
+  E.b.clear();
   E.rows.clear();
   E.off.assign(1, 0);
   E.col.clear();
-  if (prm_.mu_explicit <= 0) return;
-  std::array<double, sph::kNumSpecies> e{};
+  E.pair.clear();
+  const auto e = excess_table();
   bool any = false;
-  for (int k = 0; k < sph::kNumSpecies; ++k) {
-    e[k] = k == static_cast<int>(sph::Species::wall) ? 0.0 : mu_excess_of(k);
-    any = any || (present_[k] && e[k] > 0);
-  }
+  for (int k = 0; k < sph::kNumSpecies; ++k) any = any || (present_[k] && e[k] > 0);
   if (!any) return;
   E.active = true;
   const size_t n = p_.size();
-  // partners of each fluid particle with a positive excess pair, from the half lists: fluid
-  // pairs both ways, wall pairs one way
-  std::vector<std::uint32_t> count(n, 0);
   const auto ex = [&](size_t i) { return e[p_.species[i]]; };
-  for (size_t i = 0; i < n; ++i) {
-    if (p_.is_wall(i)) continue;
-    const auto nb = list_.of(i);
-    const size_t nf = list_.split(i);
-    const double ei = ex(i);
-    for (size_t k = 0; k < nb.size(); ++k) {
-      const size_t j = nb[k];
-      if (k < nf) {
-        if (ei + ex(j) > 0) ++count[i], ++count[j];
-      } else if (ei > 0) {
-        ++count[i];
+  // the pairs, from the half lists: fluid pairs first, then wall pairs
+  for (int walls = 0; walls < 2; ++walls) {
+    for (size_t i = 0; i < n; ++i) {
+      if (p_.is_wall(i)) continue;
+      const auto nb = list_.of(i);
+      const size_t nf = list_.split(i);
+      const double ei = ex(i);
+      if (walls) {
+        if (ei > 0)
+          for (size_t k = nf; k < nb.size(); ++k) E.a.push_back(static_cast<std::uint32_t>(i)), E.b.push_back(nb[k]);
+      } else {
+        for (size_t k = 0; k < nf; ++k)
+          if (ei + ex(nb[k]) > 0) E.a.push_back(static_cast<std::uint32_t>(i)), E.b.push_back(nb[k]);
       }
     }
+    if (!walls) E.fluid_pairs = E.a.size();
   }
+  // the rows: each fluid pair in both its particles' rows, a wall pair in its fluid particle's
+  std::vector<std::uint32_t> count(n, 0);
+  for (size_t q = 0; q < E.a.size(); ++q) {
+    ++count[E.a[q]];
+    if (q < E.fluid_pairs) ++count[E.b[q]];
+  }
+  std::vector<std::uint64_t> pos(n, 0);
   for (size_t i = 0; i < n; ++i) {
     if (count[i] == 0) continue;
+    pos[i] = E.off.back();
     E.rows.push_back(static_cast<std::uint32_t>(i));
     E.off.push_back(E.off.back() + count[i]);
   }
   E.col.resize(E.off.back());
-  // fill: the fluid partners of row i in the order of the lists (j < i seen in j's list
-  // earlier, then i's own), then its wall partners
-  std::vector<std::uint64_t> pos(n, 0), wpos(n, 0);
-  for (size_t r = 0; r < E.rows.size(); ++r) {
-    const size_t i = E.rows[r];
-    const size_t nw = ex(i) > 0 ? list_.of(i).size() - list_.split(i) : 0;
-    pos[i] = E.off[r];
-    wpos[i] = E.off[r + 1] - nw;
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (p_.is_wall(i)) continue;
-    const auto nb = list_.of(i);
-    const size_t nf = list_.split(i);
-    const double ei = ex(i);
-    for (size_t k = 0; k < nb.size(); ++k) {
-      const auto j = static_cast<std::uint32_t>(nb[k]);
-      if (k < nf) {
-        if (ei + ex(j) > 0) {
-          E.col[pos[i]++] = j;
-          E.col[pos[j]++] = static_cast<std::uint32_t>(i);
-        }
-      } else if (ei > 0) {
-        E.col[wpos[i]++] = j;
-      }
+  E.pair.resize(E.off.back());
+  for (size_t q = 0; q < E.a.size(); ++q) {
+    const std::uint32_t i = E.a[q], j = E.b[q];
+    E.col[pos[i]] = j;
+    E.pair[pos[i]++] = static_cast<std::uint32_t>(q);
+    if (q < E.fluid_pairs) {
+      E.col[pos[j]] = i;
+      E.pair[pos[j]++] = static_cast<std::uint32_t>(q);
     }
   }
-  E.k.assign(E.col.size(), 0.0);
-  E.next.assign(3 * E.rows.size(), 0.0);
+  E.c.assign(E.a.size(), 0.0);
+  E.start.resize(3 * E.rows.size());
+  E.next.resize(3 * E.rows.size());
 }
 
 void SphSolver::excess_viscosity(double dt) {
   auto& E = excess_;
   if (!E.active || E.rows.empty() || dt <= 0) return;
-  const size_t n = p_.size(), nr = E.rows.size();
-  std::array<double, sph::kNumSpecies> e{};
-  for (int k = 0; k < sph::kNumSpecies; ++k) e[k] = k == static_cast<int>(sph::Species::wall) ? 0.0 : mu_excess_of(k);
-  // coefficients of this step (double precision; c_ij computed from the pair in index order,
-  // so that c_ij and c_ji are the same number)
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t n = p_.size(), nr = E.rows.size(), np = E.a.size();
+  const auto e = excess_table();
+  // the pairs' coefficients (double precision, one evaluation per pair: c_ij = c_ji)
+  std::array<double, 3> L{}, inv_L{};
+  for (int k = 0; k < 3; ++k)
+    if (box_.periodic[k]) L[k] = box_.length(k), inv_L[k] = 1.0 / L[k];
+  const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
+  const double g0 = std::abs(kernel_.grad_factor(0.0)), inv_2h = 0.5 / prm_.h;
+  const std::uint32_t* __restrict pa = E.a.data();
+  const std::uint32_t* __restrict pb = E.b.data();
+  double* __restrict c = E.c.data();
+#pragma omp parallel for schedule(static)
+  for (size_t q = 0; q < np; ++q) {
+    const size_t i = pa[q], j = pb[q];
+    double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+    dx -= L[0] * std::nearbyint(dx * inv_L[0]);
+    dy -= L[1] * std::nearbyint(dy * inv_L[1]);
+    dz -= L[2] * std::nearbyint(dz * inv_L[2]);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    double F;
+    if (wendland) {
+      const double t = std::max(0.0, 1.0 - r * inv_2h);
+      F = g0 * t * t * t;
+    } else {
+      F = std::abs(kernel_.grad_factor(r));
+    }
+    c[q] = (p_.m[i] / p_.rho[i]) * (p_.m[j] / p_.rho[j]) * (e[p_.species[i]] + e[p_.species[j]]) * F;
+  }
+  // the rows' diagonals d_i = sum_j c_ij / m_i set the number of sub-steps
+  // (and each row's k_ij = c_ij / m_i, in row order for the sub-steps)
+  E.k.resize(E.col.size());
+  double* __restrict kq = E.k.data();
   double dmax = 0;
 #pragma omp parallel for schedule(static) reduction(max : dmax)
   for (size_t r = 0; r < nr; ++r) {
-    const size_t i = E.rows[r];
-    const double inv_m = 1.0 / p_.m[i];
+    const double inv_m = 1.0 / p_.m[E.rows[r]];
     double d = 0;
     for (std::uint64_t q = E.off[r]; q < E.off[r + 1]; ++q) {
-      const size_t j = E.col[q];
-      const size_t a = std::min(i, j), b = std::max(i, j);
-      const double dx = box_.wrap_delta(0, p_.x[a] - p_.x[b]), dy = box_.wrap_delta(1, p_.y[a] - p_.y[b]),
-                   dz = box_.wrap_delta(2, p_.z[a] - p_.z[b]);
-      const double F = std::abs(kernel_.grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz)));
-      const double c = (p_.m[a] / p_.rho[a]) * (p_.m[b] / p_.rho[b]) * (e[p_.species[a]] + e[p_.species[b]]) * F;
-      E.k[q] = c * inv_m;
-      d += E.k[q];
+      kq[q] = c[E.pair[q]] * inv_m;
+      d += kq[q];
     }
     dmax = std::max(dmax, d);
   }
@@ -135,48 +157,51 @@ void SphSolver::excess_viscosity(double dt) {
   // explicit update and the excess operator's (each stable alone) rather than their sum (which
   // is stable only to half the explicit limit: ViscousSubsteps.StableWhereTheExplicitStepIsNot)
   E.u.resize(3 * n);
+  double* __restrict u = E.u.data();
+  double* __restrict u0 = E.start.data();
+  double* __restrict nx = E.next.data();
 #pragma omp parallel for schedule(static)
   for (size_t i = 0; i < n; ++i) {
     const double f = p_.is_wall(i) ? 0.0 : dt;
-    E.u[3 * i] = p_.vx[i] + f * p_.ax[i];
-    E.u[3 * i + 1] = p_.vy[i] + f * p_.ay[i];
-    E.u[3 * i + 2] = p_.vz[i] + f * p_.az[i];
+    u[3 * i] = p_.vx[i] + f * p_.ax[i];
+    u[3 * i + 1] = p_.vy[i] + f * p_.ay[i];
+    u[3 * i + 2] = p_.vz[i] + f * p_.az[i];
   }
-  E.next.resize(3 * nr);
-  std::vector<double>& u0 = E.start;
-  u0.resize(3 * nr);
-  for (size_t r = 0; r < nr; ++r) std::memcpy(u0.data() + 3 * r, E.u.data() + 3 * E.rows[r], 3 * sizeof(double));
-  double* __restrict u = E.u.data();
-  double* __restrict nx = E.next.data();
 #pragma omp parallel
-  for (long s = 0; s < m; ++s) {
+  {
+#pragma omp for schedule(static)
+    for (size_t r = 0; r < nr; ++r) std::memcpy(u0 + 3 * r, u + 3 * E.rows[r], 3 * sizeof(double));
+    for (long s = 0; s < m; ++s) {
+#pragma omp for schedule(static)
+      for (size_t r = 0; r < nr; ++r) {
+        const size_t i = E.rows[r];
+        const double uix = u[3 * i], uiy = u[3 * i + 1], uiz = u[3 * i + 2];
+        double sx = 0, sy = 0, sz = 0;
+        for (std::uint64_t q = E.off[r]; q < E.off[r + 1]; ++q) {
+          const size_t j = E.col[q];
+          sx += kq[q] * (u[3 * j] - uix);
+          sy += kq[q] * (u[3 * j + 1] - uiy);
+          sz += kq[q] * (u[3 * j + 2] - uiz);
+        }
+        nx[3 * r] = uix + tau * sx;
+        nx[3 * r + 1] = uiy + tau * sy;
+        nx[3 * r + 2] = uiz + tau * sz;
+      }
+#pragma omp for schedule(static)
+      for (size_t r = 0; r < nr; ++r) std::memcpy(u + 3 * E.rows[r], nx + 3 * r, 3 * sizeof(double));
+    }
+    const double inv_dt = 1.0 / dt;
 #pragma omp for schedule(static)
     for (size_t r = 0; r < nr; ++r) {
       const size_t i = E.rows[r];
-      double sx = 0, sy = 0, sz = 0;
-      for (std::uint64_t q = E.off[r]; q < E.off[r + 1]; ++q) {
-        const size_t j = E.col[q];
-        sx += E.k[q] * (u[3 * j] - u[3 * i]);
-        sy += E.k[q] * (u[3 * j + 1] - u[3 * i + 1]);
-        sz += E.k[q] * (u[3 * j + 2] - u[3 * i + 2]);
-      }
-      nx[3 * r] = u[3 * i] + tau * sx;
-      nx[3 * r + 1] = u[3 * i + 1] + tau * sy;
-      nx[3 * r + 2] = u[3 * i + 2] + tau * sz;
+      p_.ax[i] += (u[3 * i] - u0[3 * r]) * inv_dt;
+      p_.ay[i] += (u[3 * i + 1] - u0[3 * r + 1]) * inv_dt;
+      p_.az[i] += (u[3 * i + 2] - u0[3 * r + 2]) * inv_dt;
     }
-#pragma omp for schedule(static)
-    for (size_t r = 0; r < nr; ++r) std::memcpy(u + 3 * E.rows[r], nx + 3 * r, 3 * sizeof(double));
-  }
-  const double inv_dt = 1.0 / dt;
-#pragma omp parallel for schedule(static)
-  for (size_t r = 0; r < nr; ++r) {
-    const size_t i = E.rows[r];
-    p_.ax[i] += (u[3 * i] - u0[3 * r]) * inv_dt;
-    p_.ay[i] += (u[3 * i + 1] - u0[3 * r + 1]) * inv_dt;
-    p_.az[i] += (u[3 * i + 2] - u0[3 * r + 2]) * inv_dt;
   }
   substeps += m;
   ++substep_steps;
+  substep_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace rbc::flow
