@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Time two flowsolver binaries on a developed flow, interleaved (A, B, A, B, ...).
 
-    ab_flowsolver.py --a OLD_BIN --b NEW_BIN --checkpoint CK.h5 [--span-us 4] [--threads 2]
-                     [--reps 3] [--work DIR]
+    ab_flowsolver.py --a OLD_BIN --b NEW_BIN --checkpoint CK.h5 [--checkpoint-b CK_B.h5]
+                     [--span-us 4] [--threads 2] [--reps 3] [--work DIR]
 
 Each run resumes the same checkpoint (a state some way into a real run, so that the timing
 includes the list rebuilds, sampling and cell diagnostics of a developed flow, not the seeded
@@ -12,7 +12,10 @@ steps, wall seconds (the run loop; set-up and checkpoint reading excluded), part
 second; per binary the medians, and B / A of the wall seconds per simulated microsecond. Then
 whether the two binaries' final states are identical, bit for bit (every dataset of the
 final checkpoints), which is what a change meant to be exact (a faster list build, a
-reordered loop with the same arithmetic) must show.
+reordered loop with the same arithmetic) must show. With --checkpoint-b, B resumes that
+checkpoint instead (a run of the same scene with another setting, e.g. sph.viscosity_substeps,
+which a resume cannot change; A and B may be the same binary): the timing is compared, the final
+states are not.
 
 How the issue-#12 levers are A/B-tested: build the previous main in a git worktree
 (`git worktree add /tmp/prev main~1 && cmake -S /tmp/prev -B /tmp/prev/build ...`), then
@@ -61,6 +64,7 @@ def main():
     ap.add_argument("--a", required=True, help="binary A (the previous main)")
     ap.add_argument("--b", required=True, help="binary B (the change)")
     ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--checkpoint-b", default=None, help="B resumes this checkpoint instead (another setting's run)")
     ap.add_argument("--span-us", type=float, default=4.0, help="simulated microseconds per run (default 4)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--reps", type=int, default=3)
@@ -69,17 +73,22 @@ def main():
     for b in (a.a, a.b):
         if not os.access(b, os.X_OK):
             sys.exit(f"{WHO}: {b}: not an executable")
-    try:
-        with h5py.File(a.checkpoint, "r") as f:
-            t0_us = float(f.attrs["time_us"])
-    except (OSError, KeyError) as e:
-        sys.exit(f"{WHO}: {a.checkpoint}: not a flowsolver checkpoint ({e})")
-    t_end_ms = (t0_us + a.span_us) / 1000.0
+    cks = {"A": a.checkpoint, "B": a.checkpoint_b or a.checkpoint}
+    t_end_ms = {}
+    for tag, ck in cks.items():
+        try:
+            with h5py.File(ck, "r") as f:
+                t0 = float(f.attrs["time_us"])
+        except (OSError, KeyError) as e:
+            sys.exit(f"{WHO}: {ck}: not a flowsolver checkpoint ({e})")
+        if tag == "A":
+            t0_us = t0
+        t_end_ms[tag] = (t0 + a.span_us) / 1000.0
     os.makedirs(a.work, exist_ok=True)
     res = {"A": [], "B": []}
     for rep in range(a.reps):
         for tag, binary in (("A", a.a), ("B", a.b)):
-            r = run_once(binary, a.checkpoint, t_end_ms, a.threads, os.path.join(a.work, tag))
+            r = run_once(binary, cks[tag], t_end_ms[tag], a.threads, os.path.join(a.work, tag))
             r["s_per_us"] = r["wall"] / a.span_us
             res[tag].append(r)
             print(f"{WHO}: rep {rep + 1} {tag}: {r['steps']} steps, {r['wall']:.2f} s wall, "
@@ -94,6 +103,9 @@ def main():
         print(f"{WHO}: B / A wall per simulated us: {med['B'] / med['A']:.3f}")
     else:
         print(f"{WHO}: B / A wall per simulated us: not resolved (A's runs took under 0.01 s; raise --span-us)")
+    if cks["A"] != cks["B"]:
+        print(f"{WHO}: B resumed {cks['B']}: final states not compared")
+        return
     same, first = identical(os.path.join(a.work, "A", "checkpoint.h5"), os.path.join(a.work, "B", "checkpoint.h5"))
     print(f"{WHO}: final states " + ("identical, bit for bit" if same else f"differ (first: {first})"))
 

@@ -217,12 +217,15 @@ void Runner::sample() {
   const auto [crossed, depth] = wall_crossing();
   series_.wall_crossed.push_back(static_cast<double>(crossed));
   series_.wall_depth.push_back(depth);
-  if (series_.viscous_bound.back() < solver_->params().visc && !viscous_warned_) {
+  // the step's own viscous number (at most sph.viscous_number; lower where another limit sets
+  // the step, as with the viscosity sub-steps) against the bound
+  if (series_.viscous_bound.back() < solver_->step_viscous_number() && !viscous_warned_) {
     viscous_warned_ = true;
     std::fprintf(stdout,
-                 "warning: sph.viscous_number %.4g is above the Gershgorin bound %.4g of the state at t = %.5f ms: "
-                 "the viscous step is not guaranteed stable (README, Time step)\n",
-                 solver_->params().visc, series_.viscous_bound.back(), solver_->time / ms);
+                 "warning: the step's viscous number %.4g (sph.viscous_number %.4g) is above the Gershgorin bound %.4g "
+                 "of the state at t = %.5f ms: the viscous step is not guaranteed stable (README, Time step)\n",
+                 solver_->step_viscous_number(), solver_->params().visc, series_.viscous_bound.back(),
+                 solver_->time / ms);
   }
   if (monitor_) monitor_->sample(particles_, *solver_, flow_rate_mean() * ms, wall_distance_.get());
   next_sample_ = next_on_grid(solver_->time, sample_interval());

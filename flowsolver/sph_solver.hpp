@@ -91,6 +91,8 @@ class SphSolver {
   size_t excess_pairs() const { return excess_.a.size(); }
   size_t excess_rows() const { return excess_.rows.size(); }
   double next_dt() const { return dt_; }
+  // the next step's viscous number dt nu_max / h^2 (sph.viscous_number where the viscous limit sets dt)
+  double step_viscous_number() const { return dt_ * nu_max() / (prm_.h * prm_.h); }
   const StepStats& stats() const { return stats_; }
   const SphParams& params() const { return prm_; }
   const sph::Box& box() const { return box_; }
@@ -181,12 +183,14 @@ class SphSolver {
     std::vector<std::uint32_t> a, b;   // the pairs (b a wall for the last ones)
     size_t fluid_pairs = 0;
     std::vector<double> c;             // per pair
-    std::vector<std::uint32_t> rows;
-    std::vector<std::uint64_t> off;    // rows.size() + 1
-    std::vector<std::uint32_t> col, pair;
-    std::vector<double> k;             // per row entry: c / m_i of the step
-    std::vector<double> u;             // sub-step velocities, 3 per particle (interleaved)
-    std::vector<double> start, next;   // the rows' first and next ones
+    std::vector<std::uint32_t> rows;   // their particles
+    std::vector<std::uint64_t> off;    // rows.size() + 1; a row's fluid partners, then its walls
+    std::vector<std::uint64_t> wall_off;  // per row: its first wall entry
+    std::vector<std::uint32_t> col;    // a fluid partner's row, a wall's particle index
+    std::vector<std::uint32_t> pair;   // the entry's pair
+    std::vector<double> k;             // per entry: c / m_i of the step
+    std::vector<double> wall_sum;      // per row: sum_w k_iw v_w (3), sum_w k_iw
+    std::vector<double> u, start, next;  // per row (3 each): the sub-steps' velocities
     bool active = false;
   };
   ExcessOperator excess_;

@@ -74,16 +74,23 @@ void SphSolver::build_excess_operator() {  // (its time is the list build's: reb
     }
     if (!walls) E.fluid_pairs = E.a.size();
   }
-  // the rows: each fluid pair in both its particles' rows, a wall pair in its fluid particle's
-  std::vector<std::uint32_t> count(n, 0);
+  // the rows: each fluid pair in both its particles' rows, a wall pair in its fluid particle's;
+  // a row's fluid partners first (by their row index), then its walls (by particle index)
+  std::vector<std::uint32_t> count(n, 0), walls(n, 0);
   for (size_t q = 0; q < E.a.size(); ++q) {
     ++count[E.a[q]];
     if (q < E.fluid_pairs) ++count[E.b[q]];
+    else ++walls[E.a[q]];
   }
-  std::vector<std::uint64_t> pos(n, 0);
+  std::vector<std::uint64_t> pos(n, 0), wpos(n, 0);
+  std::vector<std::uint32_t> row_of(n, 0);
+  E.wall_off.clear();
   for (size_t i = 0; i < n; ++i) {
     if (count[i] == 0) continue;
+    row_of[i] = static_cast<std::uint32_t>(E.rows.size());
     pos[i] = E.off.back();
+    wpos[i] = E.off.back() + count[i] - walls[i];
+    E.wall_off.push_back(wpos[i]);
     E.rows.push_back(static_cast<std::uint32_t>(i));
     E.off.push_back(E.off.back() + count[i]);
   }
@@ -91,23 +98,29 @@ void SphSolver::build_excess_operator() {  // (its time is the list build's: reb
   E.pair.resize(E.off.back());
   for (size_t q = 0; q < E.a.size(); ++q) {
     const std::uint32_t i = E.a[q], j = E.b[q];
-    E.col[pos[i]] = j;
-    E.pair[pos[i]++] = static_cast<std::uint32_t>(q);
     if (q < E.fluid_pairs) {
-      E.col[pos[j]] = i;
+      E.col[pos[i]] = row_of[j];
+      E.pair[pos[i]++] = static_cast<std::uint32_t>(q);
+      E.col[pos[j]] = row_of[i];
       E.pair[pos[j]++] = static_cast<std::uint32_t>(q);
+    } else {
+      E.col[wpos[i]] = j;
+      E.pair[wpos[i]++] = static_cast<std::uint32_t>(q);
     }
   }
   E.c.assign(E.a.size(), 0.0);
+  E.k.resize(E.col.size());
+  E.u.resize(3 * E.rows.size());
   E.start.resize(3 * E.rows.size());
   E.next.resize(3 * E.rows.size());
+  E.wall_sum.resize(4 * E.rows.size());
 }
 
 void SphSolver::excess_viscosity(double dt) {
   auto& E = excess_;
   if (!E.active || E.rows.empty() || dt <= 0) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const size_t n = p_.size(), nr = E.rows.size(), np = E.a.size();
+  const size_t nr = E.rows.size(), np = E.a.size();
   const auto e = excess_table();
   // the pairs' coefficients (double precision, one evaluation per pair: c_ij = c_ji)
   std::array<double, 3> L{}, inv_L{};
@@ -135,19 +148,27 @@ void SphSolver::excess_viscosity(double dt) {
     }
     c[q] = (p_.m[i] / p_.rho[i]) * (p_.m[j] / p_.rho[j]) * (e[p_.species[i]] + e[p_.species[j]]) * F;
   }
-  // the rows' diagonals d_i = sum_j c_ij / m_i set the number of sub-steps
-  // (and each row's k_ij = c_ij / m_i, in row order for the sub-steps)
-  E.k.resize(E.col.size());
+  // the rows' k_ij = c_ij / m_i in row order, their sums d_i (which set the number of
+  // sub-steps), and the held walls' part: sum_w k_iw v_w and sum_w k_iw
   double* __restrict kq = E.k.data();
+  double* __restrict ws = E.wall_sum.data();
   double dmax = 0;
 #pragma omp parallel for schedule(static) reduction(max : dmax)
   for (size_t r = 0; r < nr; ++r) {
     const double inv_m = 1.0 / p_.m[E.rows[r]];
-    double d = 0;
+    double d = 0, wx = 0, wy = 0, wz = 0, wd = 0;
     for (std::uint64_t q = E.off[r]; q < E.off[r + 1]; ++q) {
       kq[q] = c[E.pair[q]] * inv_m;
       d += kq[q];
     }
+    for (std::uint64_t q = E.wall_off[r]; q < E.off[r + 1]; ++q) {
+      const size_t w = E.col[q];
+      wx += kq[q] * p_.vx[w];
+      wy += kq[q] * p_.vy[w];
+      wz += kq[q] * p_.vz[w];
+      wd += kq[q];
+    }
+    ws[4 * r] = wx, ws[4 * r + 1] = wy, ws[4 * r + 2] = wz, ws[4 * r + 3] = wd;
     dmax = std::max(dmax, d);
   }
   const long m = std::max(1L, static_cast<long>(std::ceil(dt * dmax)));
@@ -156,28 +177,25 @@ void SphSolver::excess_viscosity(double dt) {
   // v + dt a (walls: their mirrored velocity, held), so that the step is the product of the
   // explicit update and the excess operator's (each stable alone) rather than their sum (which
   // is stable only to half the explicit limit: ViscousSubsteps.StableWhereTheExplicitStepIsNot)
-  E.u.resize(3 * n);
   double* __restrict u = E.u.data();
   double* __restrict u0 = E.start.data();
   double* __restrict nx = E.next.data();
-#pragma omp parallel for schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    const double f = p_.is_wall(i) ? 0.0 : dt;
-    u[3 * i] = p_.vx[i] + f * p_.ax[i];
-    u[3 * i + 1] = p_.vy[i] + f * p_.ay[i];
-    u[3 * i + 2] = p_.vz[i] + f * p_.az[i];
-  }
 #pragma omp parallel
   {
 #pragma omp for schedule(static)
-    for (size_t r = 0; r < nr; ++r) std::memcpy(u0 + 3 * r, u + 3 * E.rows[r], 3 * sizeof(double));
+    for (size_t r = 0; r < nr; ++r) {
+      const size_t i = E.rows[r];
+      u0[3 * r] = u[3 * r] = p_.vx[i] + dt * p_.ax[i];
+      u0[3 * r + 1] = u[3 * r + 1] = p_.vy[i] + dt * p_.ay[i];
+      u0[3 * r + 2] = u[3 * r + 2] = p_.vz[i] + dt * p_.az[i];
+    }
     for (long s = 0; s < m; ++s) {
 #pragma omp for schedule(static)
       for (size_t r = 0; r < nr; ++r) {
-        const size_t i = E.rows[r];
-        const double uix = u[3 * i], uiy = u[3 * i + 1], uiz = u[3 * i + 2];
-        double sx = 0, sy = 0, sz = 0;
-        for (std::uint64_t q = E.off[r]; q < E.off[r + 1]; ++q) {
+        const double uix = u[3 * r], uiy = u[3 * r + 1], uiz = u[3 * r + 2];
+        double sx = ws[4 * r] - ws[4 * r + 3] * uix, sy = ws[4 * r + 1] - ws[4 * r + 3] * uiy,
+               sz = ws[4 * r + 2] - ws[4 * r + 3] * uiz;
+        for (std::uint64_t q = E.off[r]; q < E.wall_off[r]; ++q) {
           const size_t j = E.col[q];
           sx += kq[q] * (u[3 * j] - uix);
           sy += kq[q] * (u[3 * j + 1] - uiy);
@@ -188,15 +206,15 @@ void SphSolver::excess_viscosity(double dt) {
         nx[3 * r + 2] = uiz + tau * sz;
       }
 #pragma omp for schedule(static)
-      for (size_t r = 0; r < nr; ++r) std::memcpy(u + 3 * E.rows[r], nx + 3 * r, 3 * sizeof(double));
+      for (size_t r = 0; r < 3 * nr; ++r) u[r] = nx[r];
     }
     const double inv_dt = 1.0 / dt;
 #pragma omp for schedule(static)
     for (size_t r = 0; r < nr; ++r) {
       const size_t i = E.rows[r];
-      p_.ax[i] += (u[3 * i] - u0[3 * r]) * inv_dt;
-      p_.ay[i] += (u[3 * i + 1] - u0[3 * r + 1]) * inv_dt;
-      p_.az[i] += (u[3 * i + 2] - u0[3 * r + 2]) * inv_dt;
+      p_.ax[i] += (u[3 * r] - u0[3 * r]) * inv_dt;
+      p_.ay[i] += (u[3 * r + 1] - u0[3 * r + 1]) * inv_dt;
+      p_.az[i] += (u[3 * r + 2] - u0[3 * r + 2]) * inv_dt;
     }
   }
   substeps += m;

@@ -40,9 +40,10 @@ struct Box3 {
 };
 
 // A periodic nx x ny x nz lattice, positions jittered by `jitter` dp, velocities from `vel`;
-// cytoplasm (cell 0) inside a sphere of radius `r_cyt` about the centre, plasma outside.
+// cytoplasm (cell 0) inside a sphere of radius `r_cyt` about the centre, plasma outside; with
+// `wall_layers`, the lowest layers in y are walls at rest and y is not periodic.
 template <class Vel>
-Box3 lattice(double dp, int nx, int ny, int nz, double jitter, double r_cyt, Vel vel) {
+Box3 lattice(double dp, int nx, int ny, int nz, double jitter, double r_cyt, Vel vel, int wall_layers = 0) {
   Box3 B;
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-jitter * dp, jitter * dp);
@@ -51,6 +52,10 @@ Box3 lattice(double dp, int nx, int ny, int nz, double jitter, double r_cyt, Vel
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const double x = (i + 0.5) * dp + u(gen), y = (j + 0.5) * dp + u(gen), z = (k + 0.5) * dp + u(gen);
+        if (j < wall_layers) {
+          B.p.add((i + 0.5) * dp, (j + 0.5) * dp, (k + 0.5) * dp, Species::wall, kRhoPl * dp * dp * dp, kRhoPl);
+          continue;
+        }
         const bool cyt = std::hypot(x - cx, y - cy, z - cz) < r_cyt;
         const double rho = cyt ? kRhoCyt : kRhoPl;
         B.p.add(x, y, z, cyt ? Species::cytoplasm : Species::plasma, rho * dp * dp * dp, rho);
@@ -62,15 +67,18 @@ Box3 lattice(double dp, int nx, int ny, int nz, double jitter, double r_cyt, Vel
       }
   // no mean flow (the one mode that neither decays nor grows)
   std::array<double, 3> mv{0, 0, 0};
-  for (size_t i = 0; i < B.p.size(); ++i) mv[0] += B.p.vx[i], mv[1] += B.p.vy[i], mv[2] += B.p.vz[i];
+  size_t fluid = 0;
+  for (size_t i = 0; i < B.p.size(); ++i)
+    if (!B.p.is_wall(i)) mv[0] += B.p.vx[i], mv[1] += B.p.vy[i], mv[2] += B.p.vz[i], ++fluid;
   for (size_t i = 0; i < B.p.size(); ++i) {
-    B.p.vx[i] -= mv[0] / B.p.size();
-    B.p.vy[i] -= mv[1] / B.p.size();
-    B.p.vz[i] -= mv[2] / B.p.size();
+    if (B.p.is_wall(i)) continue;
+    B.p.vx[i] -= mv[0] / fluid;
+    B.p.vy[i] -= mv[1] / fluid;
+    B.p.vz[i] -= mv[2] / fluid;
   }
   B.box.lo = {0, 0, 0};
   B.box.hi = {nx * dp, ny * dp, nz * dp};
-  B.box.periodic = {true, true, true};
+  B.box.periodic = {true, wall_layers == 0, true};
   return B;
 }
 
@@ -89,42 +97,54 @@ std::array<double, 3> random_velocity(std::mt19937& gen, double sigma = 0.01) {
 
 // With a step so short that one sub-step covers it, the split (the explicit part in the pair
 // loop, the excess as (u - u0) / dt) gives the accelerations of the whole term in the pair loop,
-// to O(dt a / v) = 1e-6 here; and the excess term is large against that tolerance.
+// to O(dt a / v) = 1e-6 here; and the excess term is large against that tolerance. Without
+// walls, and with three wall layers under the drop (its lowest particles within the support of
+// the walls: the wall pairs' held mirrored velocities).
 TEST(ViscousSubsteps, OneSubstepIsTheExplicitTerm) {
   const double dp = 0.5;
-  const auto make = [&] {
-    std::mt19937 gen(5);
-    return lattice(dp, 10, 10, 10, 0.2, 1.8, [&](double, double, double) { return random_velocity(gen); });
-  };
-  auto full = make(), split = make(), weak = make();
-  auto prm = params(dp, 1.0);
-  prm.force = 1e-7;  // dt = force sqrt(h / a_max): one sub-step
-  flow::SphSolver s_full(full.p, full.box, prm);
-  auto prm_split = prm;
-  prm_split.mu_explicit = kMuPl;
-  flow::SphSolver s_split(split.p, split.box, prm_split);
-  auto prm_weak = prm;  // the cytoplasm at the plasma's viscosity: what the excess adds
-  prm_weak.species[int(Species::cytoplasm)].mu = kMuPl;
-  flow::SphSolver s_weak(weak.p, weak.box, prm_weak);
-  s_full.initialize(false);
-  s_split.initialize(false);
-  s_weak.initialize(false);
-  ASSERT_EQ(s_split.substep_steps, 1);
-  EXPECT_EQ(s_split.substeps, 1) << "one sub-step at this dt";
-  double amax = 0, dmax = 0, excess = 0;
-  for (size_t i = 0; i < full.p.size(); ++i) {
-    ASSERT_EQ(full.p.id[i], split.p.id[i]);
-    const std::array<double, 3> af{full.p.ax[i], full.p.ay[i], full.p.az[i]},
-        as{split.p.ax[i], split.p.ay[i], split.p.az[i]}, aw{weak.p.ax[i], weak.p.ay[i], weak.p.az[i]};
-    for (int a = 0; a < 3; ++a) {
-      amax = std::max(amax, std::abs(af[a]));
-      dmax = std::max(dmax, std::abs(af[a] - as[a]));
-      excess = std::max(excess, std::abs(af[a] - aw[a]));
+  for (int wall_layers : {0, 3}) {
+    SCOPED_TRACE("wall layers " + std::to_string(wall_layers));
+    const auto make = [&] {
+      std::mt19937 gen(5);
+      return lattice(dp, 10, 10, 10, 0.2, 1.8, [&](double, double, double) { return random_velocity(gen); },
+                     wall_layers);
+    };
+    auto full = make(), split = make(), weak = make();
+    auto prm = params(dp, 1.0);
+    prm.force = 1e-7;  // dt = force sqrt(h / a_max): one sub-step
+    flow::SphSolver s_full(full.p, full.box, prm);
+    auto prm_split = prm;
+    prm_split.mu_explicit = kMuPl;
+    flow::SphSolver s_split(split.p, split.box, prm_split);
+    auto prm_weak = prm;  // the cytoplasm at the plasma's viscosity: what the excess adds
+    prm_weak.species[int(Species::cytoplasm)].mu = kMuPl;
+    flow::SphSolver s_weak(weak.p, weak.box, prm_weak);
+    s_full.initialize(false);
+    s_split.initialize(false);
+    s_weak.initialize(false);
+    ASSERT_EQ(s_split.substep_steps, 1);
+    EXPECT_EQ(s_split.substeps, 1) << "one sub-step at this dt";
+    double amax = 0, dmax = 0, excess = 0, excess_wall = 0;
+    for (size_t i = 0; i < full.p.size(); ++i) {
+      ASSERT_EQ(full.p.id[i], split.p.id[i]);
+      if (full.p.is_wall(i)) continue;
+      const std::array<double, 3> af{full.p.ax[i], full.p.ay[i], full.p.az[i]},
+          as{split.p.ax[i], split.p.ay[i], split.p.az[i]}, aw{weak.p.ax[i], weak.p.ay[i], weak.p.az[i]};
+      const bool near_wall = full.p.y[i] < (wall_layers + 2.6) * dp;
+      for (int a = 0; a < 3; ++a) {
+        amax = std::max(amax, std::abs(af[a]));
+        dmax = std::max(dmax, std::abs(af[a] - as[a]));
+        excess = std::max(excess, std::abs(af[a] - aw[a]));
+        if (near_wall && full.p.species[i] == static_cast<std::uint8_t>(Species::cytoplasm))
+          excess_wall = std::max(excess_wall, std::abs(af[a] - aw[a]));
+      }
     }
+    std::printf("wall layers %d: largest |a| %.3e, split - whole %.3e, the excess term's largest %.3e (cytoplasm "
+                "within 2h of the walls: %.3e)\n", wall_layers, amax, dmax, excess, excess_wall);
+    EXPECT_LT(dmax, 1e-5 * amax);
+    EXPECT_GT(excess, 0.1 * amax) << "the test would not see a wrong excess term";
+    if (wall_layers > 0) EXPECT_GT(excess_wall, 0.02 * amax) << "no cytoplasm pair with the walls";
   }
-  std::printf("largest |a| %.3e, split - whole %.3e, the excess term's largest %.3e\n", amax, dmax, excess);
-  EXPECT_LT(dmax, 1e-5 * amax);
-  EXPECT_GT(excess, 0.1 * amax) << "the test would not see a wrong excess term";
 }
 
 // A periodic lattice of cytoplasm with random velocities (small: the force limit stays far) at

@@ -23,6 +23,14 @@ grep -q "final states identical, bit for bit" "$work/ab.log" || fail "the same b
 # the comparison can fail: the starting checkpoint and a final state 0.5 us later differ
 /usr/bin/python3 -c "import sys; sys.path.insert(0, '$src/bench'); import ab_flowsolver as m; same, first = m.identical('$work/run/checkpoint.h5', '$work/ab/A/checkpoint.h5'); sys.exit(1 if same else 0)" \
   || fail "two different states were reported identical"
+# B on its own checkpoint (another setting's run): timed, states not compared; a bad one refused
+cp "$work/run/checkpoint.h5" "$work/ck_b.h5"
+/usr/bin/python3 "$ab" --a "$fs" --b "$fs" --checkpoint "$work/run/checkpoint.h5" --checkpoint-b "$work/ck_b.h5" \
+  --span-us 0.5 --threads 1 --reps 1 --work "$work/ab2" > "$work/ab2.log" 2>&1 || fail "--checkpoint-b: exit $?"
+grep -q "B resumed $work/ck_b.h5: final states not compared" "$work/ab2.log" || fail "--checkpoint-b: $(tail -3 "$work/ab2.log")"
+/usr/bin/python3 "$ab" --a "$fs" --b "$fs" --checkpoint "$work/run/checkpoint.h5" --checkpoint-b "$work/run.log" > "$work/bad3.log" 2>&1 \
+  && fail "a non-checkpoint B was accepted"
+grep -q "run.log: not a flowsolver checkpoint" "$work/bad3.log" || fail "bad B checkpoint message: $(cat "$work/bad3.log")"
 /usr/bin/python3 "$ab" --a "$work/none" --b "$fs" --checkpoint "$work/run/checkpoint.h5" > "$work/bad1.log" 2>&1 && fail "a missing binary was accepted"
 grep -q "$work/none: not an executable" "$work/bad1.log" || fail "missing binary message: $(cat "$work/bad1.log")"
 /usr/bin/python3 "$ab" --a "$fs" --b "$fs" --checkpoint "$work/run.log" > "$work/bad2.log" 2>&1 && fail "a non-checkpoint was accepted"
