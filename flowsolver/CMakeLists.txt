@@ -21,6 +21,7 @@ target_link_libraries(flowsolver_lib PUBLIC rbc_common PRIVATE Gmsh::gmsh CGAL::
 add_executable(flowsolver main.cpp)
 target_link_libraries(flowsolver PRIVATE flowsolver_lib CLI11::CLI11)
 
-# The SPH pair loop needs no CGAL: undo CGAL's -frounding-math (it keeps GCC from vectorising
-# the loop) and let sqrt skip errno. Source options come after the target's on the command line.
-set_source_files_properties(sph_solver.cpp PROPERTIES COMPILE_OPTIONS "-fno-rounding-math;-fno-math-errno")
+# The SPH pair loop and the viscosity sub-steps need no CGAL: undo CGAL's -frounding-math (it
+# keeps GCC from vectorising the loop, and makes nearbyint a library call) and let sqrt skip
+# errno. Source options come after the target's on the command line.
+set_source_files_properties(sph_solver.cpp viscous_substeps.cpp PROPERTIES COMPILE_OPTIONS "-fno-rounding-math;-fno-math-errno")

@@ -182,7 +182,9 @@ class SphSolver {
   struct ExcessOperator {
     std::vector<std::uint32_t> a, b;   // the pairs (b a wall for the last ones)
     size_t fluid_pairs = 0;
+    std::vector<double> esum;          // per pair: e_i + e_j
     std::vector<double> c;             // per pair
+    std::vector<double> V;             // per particle: m / rho of the step
     std::vector<std::uint32_t> rows;   // their particles
     std::vector<std::uint64_t> off;    // rows.size() + 1; a row's fluid partners, then its walls
     std::vector<std::uint64_t> wall_off;  // per row: its first wall entry

@@ -74,6 +74,8 @@ void SphSolver::build_excess_operator() {  // (its time is the list build's: reb
     }
     if (!walls) E.fluid_pairs = E.a.size();
   }
+  E.esum.resize(E.a.size());  // e_i + e_j of each pair (species do not change between builds)
+  for (size_t q = 0; q < E.a.size(); ++q) E.esum[q] = ex(E.a[q]) + ex(E.b[q]);
   // the rows: each fluid pair in both its particles' rows, a wall pair in its fluid particle's;
   // a row's fluid partners first (by their row index), then its walls (by particle index)
   std::vector<std::uint32_t> count(n, 0), walls(n, 0);
@@ -121,20 +123,26 @@ void SphSolver::excess_viscosity(double dt) {
   if (!E.active || E.rows.empty() || dt <= 0) return;
   const auto t0 = std::chrono::steady_clock::now();
   const size_t nr = E.rows.size(), np = E.a.size();
-  const auto e = excess_table();
   // the pairs' coefficients (double precision, one evaluation per pair: c_ij = c_ji)
   std::array<double, 3> L{}, inv_L{};
   for (int k = 0; k < 3; ++k)
     if (box_.periodic[k]) L[k] = box_.length(k), inv_L[k] = 1.0 / L[k];
   const bool wendland = prm_.kernel == sph::KernelType::wendland_c2;
   const double g0 = std::abs(kernel_.grad_factor(0.0)), inv_2h = 0.5 / prm_.h;
+  const size_t n = p_.size();
+  E.V.resize(n);
+  double* __restrict V = E.V.data();
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) V[i] = p_.m[i] / p_.rho[i];
   const std::uint32_t* __restrict pa = E.a.data();
   const std::uint32_t* __restrict pb = E.b.data();
+  const double* __restrict es = E.esum.data();
+  const double *__restrict x = p_.x.data(), *__restrict y = p_.y.data(), *__restrict z = p_.z.data();
   double* __restrict c = E.c.data();
 #pragma omp parallel for schedule(static)
   for (size_t q = 0; q < np; ++q) {
     const size_t i = pa[q], j = pb[q];
-    double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+    double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     dx -= L[0] * std::nearbyint(dx * inv_L[0]);
     dy -= L[1] * std::nearbyint(dy * inv_L[1]);
     dz -= L[2] * std::nearbyint(dz * inv_L[2]);
@@ -146,7 +154,7 @@ void SphSolver::excess_viscosity(double dt) {
     } else {
       F = std::abs(kernel_.grad_factor(r));
     }
-    c[q] = (p_.m[i] / p_.rho[i]) * (p_.m[j] / p_.rho[j]) * (e[p_.species[i]] + e[p_.species[j]]) * F;
+    c[q] = V[i] * V[j] * es[q] * F;
   }
   // the rows' k_ij = c_ij / m_i in row order, their sums d_i (which set the number of
   // sub-steps), and the held walls' part: sum_w k_iw v_w and sum_w k_iw
