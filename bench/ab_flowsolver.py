@@ -100,7 +100,9 @@ def main():
     print(f"{WHO}: A {a.a}: median {med['A']:.3f} s/us, {rate['A']:.3f} M particle-steps/s")
     print(f"{WHO}: B {a.b}: median {med['B']:.3f} s/us, {rate['B']:.3f} M particle-steps/s")
     if med["A"] > 0:
-        print(f"{WHO}: B / A wall per simulated us: {med['B'] / med['A']:.3f}")
+        pairs = [b["s_per_us"] / x["s_per_us"] for x, b in zip(res["A"], res["B"]) if x["s_per_us"] > 0]
+        print(f"{WHO}: B / A wall per simulated us: {med['B'] / med['A']:.3f} "
+              f"(median of the pairs' ratios {statistics.median(pairs):.3f})")
     else:
         print(f"{WHO}: B / A wall per simulated us: not resolved (A's runs took under 0.01 s; raise --span-us)")
     if cks["A"] != cks["B"]:

@@ -189,10 +189,12 @@ int main(int argc, char** argv) {
       std::printf("coupled, %s, pair %d: %.3f / %.3f s per simulated us, %.3f / %.3f M particle-steps/s\n",
                   what.c_str(), rep + 1, ra.s_per_us, rb.s_per_us, ra.rate, rb.rate);
     }
+    std::vector<double> pair_ratio;  // each pair's B / A: robust to the machine's drift between pairs
+    for (size_t k = 0; k < a.size(); ++k) pair_ratio.push_back(b[k] / a[k]);
     std::printf("coupled, %s: dt %.4e / %.4e us; medians %.3f / %.3f s per simulated us, %.3f / %.3f M "
-                "particle-steps/s; ratio of s per simulated us (B / A) %.3f\n",
+                "particle-steps/s; ratio of s per simulated us (B / A) %.3f, median of the pairs' ratios %.3f\n",
                 what.c_str(), dt_a, dt_b, median(a), median(b), median(ra_rate), median(rb_rate),
-                median(b) / median(a));
+                median(b) / median(a), median(pair_ratio));
   };
   // the viscous number: the previous default (Morris's 0.125) against the current one
   char visc[64];
