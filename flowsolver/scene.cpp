@@ -66,13 +66,14 @@ const config::Schema& schema() {
     real("sph.viscous_number", 0.17, "",
          "dt <= viscous_number h^2 / nu_max. 0.17 is below the Gershgorin bound of the discrete viscous operator "
          "(0.1766 on a cubic lattice, 0.177-0.182 in the S2 and S1 quick runs; each run records it in flow.h5 and warns if "
-         "the number is above it); Morris's 0.125 is the earlier default (README, Time step).");
+         "the step's own viscous number is above it); Morris's 0.125 is the earlier default (README, Time step).");
     s.add({"sph.viscosity_substeps", Type::boolean, false, "",
            "Integrate the viscosity above the plasma's (the cytoplasm's excess) in sub-steps of each step, so that "
            "the step's viscous limit is the plasma's: the automatic sound speed then falls to MODEL.md's rule "
            "(no longer raised to the cytoplasm's viscous step) and the step to its CFL limit. Pays where the rule's "
-           "sound speed is enough: S2 at dp 0.4 (density errors below 1 %); not for S1 or a blocking stenosis "
-           "(README, Time step: the cytoplasm's viscosity in sub-steps).", {}, {}});
+           "sound speed is enough: S2 at dp 0.4 (density errors below 1 %); not for a blocking stenosis, nor for S1 "
+           "unless sph.sound_speed is set (6 m/s: DI within 0.21 %; README, Time step: the cytoplasm's viscosity in "
+           "sub-steps).", {}, {}});
     real("sph.force_number", 0.25, "", "dt <= force_number sqrt(h / a_max).");
     real("sph.skin", 0.15, "", "Neighbour-list skin over h.");
     s.add({"sph.precision", Type::string, std::string("mixed"), "",
