@@ -143,7 +143,9 @@ TEST(ViscousSubsteps, OneSubstepIsTheExplicitTerm) {
                 "within 2h of the walls: %.3e)\n", wall_layers, amax, dmax, excess, excess_wall);
     EXPECT_LT(dmax, 1e-5 * amax);
     EXPECT_GT(excess, 0.1 * amax) << "the test would not see a wrong excess term";
-    if (wall_layers > 0) EXPECT_GT(excess_wall, 0.02 * amax) << "no cytoplasm pair with the walls";
+    if (wall_layers > 0) {
+      EXPECT_GT(excess_wall, 0.02 * amax) << "no cytoplasm pair with the walls";
+    }
   }
 }
 
