@@ -347,10 +347,8 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     const double c_rule = std::max(10.0 * u, std::sqrt(stress / (0.01 * S[0].rho0)));
     double nu = S[0].mu / S[0].rho0;
     if (cfg.string("cells.layout") != "none")
-      for (int k : {int(Species::cytoplasm), int(Species::membrane)}) {
-        const double mu = p.mu_explicit > 0 ? std::min(S[k].mu, p.mu_explicit) : S[k].mu;  // the step's viscous limit's
-        nu = std::max(nu, mu / S[k].rho0);
-      }
+      for (int k : {int(Species::cytoplasm), int(Species::membrane)})
+        nu = std::max(nu, explicit_viscosity(S[k].mu, p.mu_explicit) / S[k].rho0);  // the step's viscous limit's
     const double c_free = p.cfl * p.h / (p.visc * p.h * p.h / nu) - 2.0 * u;  // room for v_max up to 2 u
     c = std::max(c_rule, c_free);
     if (c <= 0) c = 1.0;

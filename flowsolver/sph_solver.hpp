@@ -56,6 +56,12 @@ struct SphParams {
   std::array<SpeciesProps, sph::kNumSpecies> species{};
 };
 
+// The part of viscosity mu that the pair loop and the step's viscous limit take (SphParams::mu_explicit;
+// the rest is advanced in sub-steps, viscous_substeps.cpp).
+inline double explicit_viscosity(double mu, double mu_explicit) {
+  return mu_explicit > 0 && mu > mu_explicit ? mu_explicit : mu;
+}
+
 struct StepStats {
   double max_speed = 0, max_accel = 0, max_density_error = 0;
   bool finite = true;

@@ -29,10 +29,7 @@
 
 namespace rbc::flow {
 
-double SphSolver::mu_explicit_of(int k) const {
-  const double mu = prm_.species[k].mu;
-  return prm_.mu_explicit > 0 ? std::min(mu, prm_.mu_explicit) : mu;
-}
+double SphSolver::mu_explicit_of(int k) const { return explicit_viscosity(prm_.species[k].mu, prm_.mu_explicit); }
 
 // each species' excess viscosity e (walls: 0; the pair loop gives them the plasma's)
 std::array<double, sph::kNumSpecies> SphSolver::excess_table() const {
