@@ -54,23 +54,21 @@ void SphSolver::build_excess_operator() {  // (its time is the list build's: reb
   E.active = true;
   const size_t n = p_.size();
   const auto ex = [&](size_t i) { return e[p_.species[i]]; };
-  // the pairs, from the half lists: fluid pairs first, then wall pairs
-  for (int walls = 0; walls < 2; ++walls) {
-    for (size_t i = 0; i < n; ++i) {
-      if (p_.is_wall(i)) continue;
-      const auto nb = list_.of(i);
-      const size_t nf = list_.split(i);
-      const double ei = ex(i);
-      if (walls) {
-        if (ei > 0)
-          for (size_t k = nf; k < nb.size(); ++k) E.a.push_back(static_cast<std::uint32_t>(i)), E.b.push_back(nb[k]);
-      } else {
-        for (size_t k = 0; k < nf; ++k)
-          if (ei + ex(nb[k]) > 0) E.a.push_back(static_cast<std::uint32_t>(i)), E.b.push_back(nb[k]);
-      }
-    }
-    if (!walls) E.fluid_pairs = E.a.size();
+  // the pairs, from the half lists in one pass: fluid pairs, then (appended) wall pairs
+  std::vector<std::uint32_t> wa, wb;
+  for (size_t i = 0; i < n; ++i) {
+    if (p_.is_wall(i)) continue;
+    const auto nb = list_.of(i);
+    const size_t nf = list_.split(i);
+    const double ei = ex(i);
+    for (size_t k = 0; k < nf; ++k)
+      if (ei + ex(nb[k]) > 0) E.a.push_back(static_cast<std::uint32_t>(i)), E.b.push_back(nb[k]);
+    if (ei > 0)
+      for (size_t k = nf; k < nb.size(); ++k) wa.push_back(static_cast<std::uint32_t>(i)), wb.push_back(nb[k]);
   }
+  E.fluid_pairs = E.a.size();
+  E.a.insert(E.a.end(), wa.begin(), wa.end());
+  E.b.insert(E.b.end(), wb.begin(), wb.end());
   E.esum.resize(E.a.size());  // e_i + e_j of each pair (species do not change between builds)
   for (size_t q = 0; q < E.a.size(); ++q) E.esum[q] = ex(E.a[q]) + ex(E.b[q]);
   // the rows: each fluid pair in both its particles' rows, a wall pair in its fluid particle's;
@@ -107,7 +105,7 @@ void SphSolver::build_excess_operator() {  // (its time is the list build's: reb
       E.pair[wpos[i]++] = static_cast<std::uint32_t>(q);
     }
   }
-  E.c.assign(E.a.size(), 0.0);
+  E.c.resize(E.a.size());
   E.k.resize(E.col.size());
   E.u.resize(3 * E.rows.size());
   E.start.resize(3 * E.rows.size());
