@@ -7,7 +7,8 @@ pkgs=(cmake g++ make pkg-config
       libeigen3-dev libnlopt-cxx-dev libcgal-dev libgmp-dev libmpfr-dev
       libgmsh-dev libhdf5-dev libvtk9-dev
       libgtest-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
-      python3-numpy python3-scipy python3-matplotlib python3-h5py python3-vtk9)
+      python3-numpy python3-scipy python3-matplotlib python3-h5py python3-vtk9
+      mkdocs)  # the documentation site (mkdocs.yml; ctest label docs)
 with_paraview=0
 for opt in "$@"; do
   case $opt in
