@@ -100,3 +100,12 @@ set_tests_properties(bending_modes PROPERTIES LABELS unit)
 # Issue #12: the pair-lane counts of bench/cluster_efficiency.py (lists and cluster-pair schemes).
 add_test(NAME cluster_efficiency COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cluster_efficiency.py)
 set_tests_properties(cluster_efficiency PROPERTIES LABELS unit)
+
+# Documentation (label docs): the MkDocs site builds with --strict (links, images, every page in
+# the nav), and the configuration reference matches the tools' --help.
+add_test(NAME docs_build COMMAND ${CMAKE_SOURCE_DIR}/scripts/docs_build.sh ${CMAKE_BINARY_DIR}/site)
+set_tests_properties(docs_build PROPERTIES LABELS docs TIMEOUT 120)
+add_test(NAME docs_config_reference COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/gen_config_reference.py --check
+         --shapegen $<TARGET_FILE:shapegen> --flowsolver $<TARGET_FILE:flowsolver> --stretch $<TARGET_FILE:stretch>
+         --out ${CMAKE_SOURCE_DIR}/docs/guide/config-reference.md)
+set_tests_properties(docs_config_reference PROPERTIES LABELS docs TIMEOUT 120)
