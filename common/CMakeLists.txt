@@ -11,6 +11,8 @@ add_library(rbc_common
   src/vtk_writer.cpp
   src/membrane/shapes.cpp
   src/membrane/stretching.cpp
+  src/membrane/wlc_pow.cpp
+  src/membrane/viscosity.cpp
   src/membrane/bending_published.cpp
   src/membrane/bending_helfrich.cpp
   src/membrane/area_local.cpp

@@ -94,6 +94,34 @@ TEST(Stretch, MeshShearModulusIsTheLatticeValue) {
   }
 }
 
+// The same fit for the WLC-POW springs (issue #31, item 1): p from mu0 = 6.3 uN/m and the
+// mesh's mean rest length, each spring stress-free at its own l0 (so lambda = mu, the fit's
+// continuum energy holds as it is). rbc/wlc_pow.hpp states the relation; the spring
+// stiffness f'(l0) is proportional to 1/l0, so the mesh's spread of rest lengths puts the
+// fitted mu slightly off mu0. Both signs of the strain, to see the fit is linear.
+TEST(Stretch, MeshShearModulusIsMu0ForWlcPowSprings) {
+  for (int nodes : {600, 954}) {
+    const SurfaceMesh s = make_sphere_mesh(nodes, 3.1);
+    auto topo = std::make_shared<const Topology>(s.topo);
+    MembraneModuli mod = MembraneModuli::defaults();
+    mod.stretching = StretchingForm::wlc_pow;
+    mod.mu0 = 6.3e-3;  // nN/um
+    const Membrane m(topo, MembraneReference::from_sphere(*topo, s.x, 0.6), mod);
+    const double area = surface_area(*topo, s.x);
+    for (double e : {1e-4, -1e-4}) {
+      Points x = s.x;
+      x.row(0) *= 1 + e;
+      x.row(1) *= 1 - e;
+      const double E = m.energies(x).get("stretching");
+      const double mu_mesh = E / ((16.0 / 15.0) * area * e * e);
+      std::printf("%d nodes, wlc-pow, strain %+.0e: mu from the mesh %.5g, mu0 %.5g nN/um (ratio %.4f)\n", nodes, e,
+                  mu_mesh, mod.mu0, mu_mesh / mod.mu0);
+      EXPECT_NEAR(mu_mesh / mod.mu0, 1.0, 0.05);
+    }
+    EXPECT_DOUBLE_EQ(m.moduli().shear_modulus(), mod.mu0);
+  }
+}
+
 // At zero force the minimiser keeps the rest shape: the same diameters as the rest shape's.
 TEST(Stretch, ZeroForceGivesTheRestShape) {
   const Cell c = make_cell(600, 1, 1);

@@ -40,7 +40,7 @@ void write_membrane_file(const std::string& path, const MembraneFileData& d) {
   {
     auto f = h5::File::create(af.tmp_path());
     f.attr("schema", std::string(kMembraneSchema));
-    f.attr("schema_version", kMembraneSchemaVersion);
+    f.attr("schema_version", d.moduli.stretching == StretchingForm::harmonic ? std::int64_t{1} : kMembraneSchemaVersion);
     f.attr("program", d.program);
     f.attr("version", d.version);
     f.attr("config", d.config_toml);
@@ -75,6 +75,16 @@ void write_membrane_file(const std::string& path, const MembraneFileData& d) {
     mod.attr("K_V_N_per_m2", d.moduli.K_V / Pa);
     mod.attr("kappa_per_KB_um", d.moduli.kappa_per_KB);
     mod.attr("kappa_J", d.moduli.kappa() / J);
+    // the in-plane springs (absent in files written before WLC-POW: harmonic)
+    mod.attr("stretching", to_string(d.moduli.stretching));
+    if (d.moduli.stretching == StretchingForm::wlc_pow) {
+      mod.attr("mu0_N_per_m", d.moduli.mu0 / N_per_m);
+      mod.attr("temperature_K", d.moduli.temperature);
+      // derived (for the reader's information; recomputed from the above when read)
+      mod.attr("persistence_length_um",
+               wlc_pow_persistence_length(d.moduli.mu0, thermal_energy(d.moduli.temperature),
+                                          mean_spring_length(d.ref.spring_length)));
+    }
 
     auto en = f.create_group("energies");
     for (size_t i = 0; i < d.energies.names.size(); ++i)
@@ -92,9 +102,9 @@ MembraneFileData read_membrane_file(const std::string& path) {
     throw io::IoError(path + ": not a membrane file (attribute 'schema' is not '" +
                       std::string(kMembraneSchema) + "')");
   const auto ver = f.attr_int("schema_version");
-  if (ver != kMembraneSchemaVersion)
+  if (ver < 1 || ver > kMembraneSchemaVersion)
     throw io::IoError(path + ": membrane file schema version " + std::to_string(ver) +
-                      ", this program reads version " + std::to_string(kMembraneSchemaVersion));
+                      ", this program reads versions 1 to " + std::to_string(kMembraneSchemaVersion));
   MembraneFileData d;
   d.program = f.attr_string("program");
   d.version = f.attr_string("version");
@@ -173,6 +183,27 @@ MembraneFileData read_membrane_file(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     mod.fail(e.what());
   }
+  if (ver >= 2 && !mod.has_attr("stretching")) mod.fail("attribute 'stretching' is missing (schema version 2)");
+  if (mod.has_attr("stretching")) {
+    try {
+      d.moduli.stretching = parse_stretching_form(mod.attr_string("stretching"));
+    } catch (const std::invalid_argument& e) {
+      mod.fail(e.what());
+    }
+  } else {
+    d.moduli.stretching = StretchingForm::harmonic;  // a file from before the attribute
+  }
+  if (ver < 2 && d.moduli.stretching != StretchingForm::harmonic)
+    mod.fail("stretching '" + to_string(d.moduli.stretching) + "' in a schema version " + std::to_string(ver) +
+             " file: version 2 is required");
+  if (d.moduli.stretching == StretchingForm::wlc_pow) {
+    d.moduli.mu0 = mod.attr_double("mu0_N_per_m") * N_per_m;
+    d.moduli.temperature = mod.attr_double("temperature_K");
+    if (!(d.moduli.mu0 > 0) || !std::isfinite(d.moduli.mu0))
+      mod.fail("mu0_N_per_m = " + std::to_string(d.moduli.mu0 / N_per_m) + ": must be positive and finite (wlc-pow)");
+    if (!(d.moduli.temperature > 0) || !std::isfinite(d.moduli.temperature) || d.moduli.temperature > 1e4)
+      mod.fail("temperature_K = " + std::to_string(d.moduli.temperature) + ": must be in (0, 1e4] K (wlc-pow)");
+  }
   d.moduli.K_S = mod.attr_double("K_S_N_per_m") * N_per_m;
   d.moduli.K_B = mod.attr_double("K_B_N") * N;
   d.moduli.K_a = mod.attr_double("K_a_N_per_m") * N_per_m;
@@ -185,7 +216,8 @@ MembraneFileData read_membrane_file(const std::string& path) {
                                                    {"kappa_per_KB_um", d.moduli.kappa_per_KB}};
   for (const auto& [name, v] : moduli)
     if (!(v >= 0) || !std::isfinite(v)) mod.fail(std::string(name) + " = " + std::to_string(v) + ": must be finite and not negative");
-  if (!(d.moduli.K_S > 0)) mod.fail("K_S_N_per_m must be positive (the network holds the shape)");
+  if (d.moduli.stretching == StretchingForm::harmonic && !(d.moduli.K_S > 0))
+    mod.fail("K_S_N_per_m must be positive (the network holds the shape)");
 
   auto en = f.group("energies");
   for (const char* name : {"stretching", "bending", "local_area", "global_area", "volume"}) {
@@ -218,6 +250,11 @@ std::string membrane_digest(const MembraneFileData& d) {
   const auto& m = d.moduli;
   for (double v : {m.K_S, m.K_B, m.K_a, m.K_A, m.K_V, m.kappa_per_KB}) h.value(v);
   h.value(static_cast<int>(m.bending));
+  if (m.stretching != StretchingForm::harmonic) {  // harmonic: the digest of before the attribute
+    h.value(static_cast<int>(m.stretching));
+    h.value(m.mu0);
+    h.value(m.temperature);
+  }
   h.value(d.radius);
   h.value(d.reduced_volume);
   return h.hex();

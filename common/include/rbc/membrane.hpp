@@ -14,6 +14,13 @@ std::string to_string(BendingForm b);
 // Throws std::invalid_argument naming the valid choices.
 BendingForm parse_bending_form(const std::string& s);
 
+// The in-plane spring term: harmonic (E_S of MODEL.md section 1, the `seed` set) or WLC-POW
+// (rbc/wlc_pow.hpp, the `physiological` set of section 6).
+enum class StretchingForm { harmonic, wlc_pow };
+std::string to_string(StretchingForm s);  // "harmonic", "wlc-pow"
+// Throws std::invalid_argument naming the valid choices.
+StretchingForm parse_stretching_form(const std::string& s);
+
 // Moduli in internal units (rbc/units.hpp). Defaults: MODEL.md section 4.
 struct MembraneModuli {
   double K_S;    // nN/um
@@ -23,8 +30,16 @@ struct MembraneModuli {
   double K_V;    // kPa
   BendingForm bending = BendingForm::helfrich;
   double kappa_per_KB;  // um; kappa = kappa_per_KB * K_B (helfrich form)
+  // In-plane springs. harmonic: K_S. wlc-pow: K_S unused; p from mu0, k_BT (temperature) and
+  // the reference's mean spring length (wlc_pow_persistence_length).
+  StretchingForm stretching = StretchingForm::harmonic;
+  double mu0 = 6.3e-3;          // nN/um (6.3 uN/m, MODEL.md section 6); wlc-pow only
+  double temperature = 310.0;   // K; wlc-pow only (k_BT)
   static MembraneModuli defaults();
   double kappa() const { return kappa_per_KB * K_B; }
+  // The network's small-strain shear modulus (nN/um): sqrt(3) K_S / 4 (harmonic, the
+  // equilateral lattice's value) or mu0 (wlc-pow, by construction on the mean spring length).
+  double shear_modulus() const;
 };
 
 // The reference state: from the triangulated sphere (MODEL.md section 1).

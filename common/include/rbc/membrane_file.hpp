@@ -8,7 +8,12 @@
 namespace rbc {
 
 inline constexpr const char* kMembraneSchema = "rbc-membrane";
-inline constexpr std::int64_t kMembraneSchemaVersion = 1;
+// Version 2 added the in-plane spring form (moduli/stretching; wlc-pow: mu0_N_per_m,
+// temperature_K). A harmonic membrane is still written as version 1 (what it was: programs
+// from before read it as they did), a wlc-pow one as version 2, which those programs refuse
+// instead of taking its springs for harmonic ones. Both versions are read; a version-1 file
+// (no `stretching` attribute) is harmonic.
+inline constexpr std::int64_t kMembraneSchemaVersion = 2;  // the newest written and read
 
 struct MembraneFileData {
   Topology topo;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "rbc/mesh.hpp"
+#include "rbc/wlc_pow.hpp"  // the WLC-POW springs: the other in-plane term (MODEL.md section 6)
 
 namespace rbc {
 

@@ -1,5 +1,6 @@
 #include "rbc/membrane.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "rbc/units.hpp"
@@ -12,6 +13,18 @@ BendingForm parse_bending_form(const std::string& s) {
   if (s == "helfrich") return BendingForm::helfrich;
   if (s == "published") return BendingForm::published;
   throw std::invalid_argument("unknown bending form '" + s + "'; valid: helfrich, published");
+}
+
+std::string to_string(StretchingForm s) { return s == StretchingForm::wlc_pow ? "wlc-pow" : "harmonic"; }
+
+StretchingForm parse_stretching_form(const std::string& s) {
+  if (s == "harmonic") return StretchingForm::harmonic;
+  if (s == "wlc-pow") return StretchingForm::wlc_pow;
+  throw std::invalid_argument("unknown stretching form '" + s + "'; valid: harmonic, wlc-pow");
+}
+
+double MembraneModuli::shear_modulus() const {
+  return stretching == StretchingForm::wlc_pow ? mu0 : std::sqrt(3.0) * K_S / 4;
 }
 
 MembraneModuli MembraneModuli::defaults() {
@@ -46,7 +59,13 @@ double EnergyBreakdown::get(const std::string& name) const {
 
 Membrane::Membrane(TopologyPtr topo, MembraneReference ref, MembraneModuli m)
     : topo_(std::move(topo)), ref_(std::move(ref)), moduli_(m) {
-  terms_.push_back(make_stretching(topo_, {m.K_S, ref_.spring_length}));
+  if (m.stretching == StretchingForm::wlc_pow) {
+    const double kBT = thermal_energy(m.temperature);
+    const double p = wlc_pow_persistence_length(m.mu0, kBT, mean_spring_length(ref_.spring_length));
+    terms_.push_back(make_wlc_pow(topo_, {kBT, p, ref_.spring_length}));
+  } else {
+    terms_.push_back(make_stretching(topo_, {m.K_S, ref_.spring_length}));
+  }
   if (m.bending == BendingForm::published)
     terms_.push_back(make_published_bending(topo_, {m.K_B, {}}));  // theta_n0 = 0
   else
