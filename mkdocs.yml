@@ -27,6 +27,7 @@ nav:
       - Exit codes and guarantees: guide/exit-codes-and-guarantees.md
   - Model:
       - The membrane: model/membrane.md
+      - WLC-POW springs and membrane viscosity: model/wlc-pow.md
       - SPH: model/sph.md
       - Cells, coupling and contact: model/cells-and-contact.md
       - Time stepping: model/time-stepping.md

@@ -26,7 +26,7 @@
 // tests/test_stretch.cpp): the mesh's mu / mu0 = 0.966 on 600 nodes, 1.015 on 954; the
 // harmonic springs give sqrt(3) K_S / 4 times 0.970 and 1.034 on the same meshes, so the
 // mesh's irregularity is most of the difference and the 1/l0 spread of the stiffness -0.5
-// and -1.8 %.
+// and -1.9 %.
 //
 // The l_max guard (a documented cap, not an exception). At x >= 1 the WLC energy is not
 // defined. Beyond x_cap = kWlcPowCap = 0.95 (l = 2.09 l0) the spring's energy continues as its
