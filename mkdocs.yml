@@ -28,7 +28,6 @@ nav:
   - Model:
       - The membrane: model/membrane.md
       - WLC-POW springs and membrane viscosity: model/wlc-pow.md
-      - WLC-POW springs and membrane viscosity: model/wlc-pow.md
       - SPH: model/sph.md
       - Cells, coupling and contact: model/cells-and-contact.md
       - Time stepping: model/time-stepping.md
