@@ -108,6 +108,9 @@ class CellMonitor {
   const std::vector<CellTrack>& tracks() const { return tracks_; }
   const Reference& reference() const { return blocked_.reference(); }
 
+  // cells_*.vtp frames written so far (the next one's index)
+  size_t frames() const { return pvd_.size(); }
+
  private:
   long wrong_side_count(const sph::ParticleSet& p, size_t c, const Points& x) const;
 

@@ -103,7 +103,24 @@ std::string Runner::continue_mismatch(const std::string& path, const config::Con
     return path + " has checkpoint schema version " + std::to_string(f.attr_int("schema_version")) +
            ", this program reads " + std::to_string(kCheckpointVersion);
   const auto made = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
-  const auto diff = fresh.differences(made, "run.");
+  // the files by what they hold, not by how their paths are spelled (./m.h5 and m.h5, or a
+  // relative path of a checkpoint made elsewhere): the membrane file by the cells' digest below,
+  // the surface file by its bytes
+  std::vector<std::string> diff;
+  for (const auto& d : fresh.differences(made, "run."))
+    if (d.rfind("cells.membrane_file ", 0) != 0 && d.rfind("surface.file ", 0) != 0) diff.push_back(d);
+  const std::string sf = fresh.string("surface.file"), sf_made = made.string("surface.file");
+  if (sf != sf_made) {
+    std::error_code e1, e2;
+    const bool same = !sf.empty() && !sf_made.empty() &&
+                      (std::filesystem::equivalent(sf, sf_made, e1) ||
+                       (std::filesystem::exists(sf, e1) && std::filesystem::exists(sf_made, e2) &&
+                        io::file_digest(sf) == io::file_digest(sf_made)));
+    if (!same) diff.push_back("surface.file = \"" + sf + "\" (other: \"" + sf_made + "\", not the same file)");
+  }
+  if (fresh.string("cells.membrane_file").empty() != made.string("cells.membrane_file").empty())
+    diff.push_back("cells.membrane_file = \"" + fresh.string("cells.membrane_file") + "\" (other: \"" +
+                   made.string("cells.membrane_file") + "\")");
   if (!diff.empty()) {
     std::string why = "the scene differs from the one " + path + " was made with:";
     for (const auto& d : diff) why += " " + d + ";";
@@ -126,15 +143,18 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     if (o.rfind("run.", 0) != 0)
       throw config::ConfigError("command line override '" + o + "': only run.* keys may change on --resume");
   auto cfg = config::Config::from_string(schema(), f.attr_string("scene"), path + " (scene)");
+  const std::string first_dir = cfg.string("run.output_dir");  // where the run wrote so far
+  cfg.apply_overrides(overrides);
+  resolve_paths(cfg);
+  check_threads(cfg);
   if (f.has_attr("version") && f.attr_string("version") != version_string())
     log << "continuing a checkpoint written by " << f.attr_string("version") << " with " << version_string()
         << " (the outputs will name the latter; this line records the former)\n";
-  const std::string first_dir = cfg.string("run.output_dir");  // where the run wrote so far
-  cfg.apply_overrides(overrides);
   std::unique_ptr<Runner> rp(new Runner(log));
   Runner& r = *rp;
   r.dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(r.dir_);
+  r.lock_ = std::make_unique<io::DirLock>(r.dir_);
   if (const int n = io::remove_stale_temporaries(r.dir_)) log << "removed " << n << " temporaries left by a killed run in " << r.dir_ << "\n";
   const double dp = f.attr_double("dp_um");
   if (!(dp > 0) || !std::isfinite(dp) || std::abs(dp - cfg.real("sph.dp")) > 0.05 * cfg.real("sph.dp"))
@@ -229,7 +249,24 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
                       std::to_string(time) + " us, step " + std::to_string(steps) + ")");
   r.pvd_ = vtk::rebased(vtk::pvd_from_string(f.attr_string("pvd")), first_dir, r.dir_);
   auto s = f.group("series");
-  r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) { v = s.read_double(name); });
+  size_t rows = 0;
+  bool first_column = true;
+  r.series_.for_each_column([&](const char* name, std::vector<double>& v, const char*) {
+    v = s.read_double(name);
+    if (first_column) rows = v.size(), first_column = false;
+    if (v.size() != rows)
+      s.fail(std::string("column ") + name + " holds " + std::to_string(v.size()) + " rows, the column time " +
+             std::to_string(rows));
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) s.fail(std::string("column ") + name + ": row " + std::to_string(i) + " is not finite");
+  });
+  for (size_t i = 1; i < rows; ++i)
+    if (!(r.series_.time[i] > r.series_.time[i - 1]))
+      s.fail("column time: row " + std::to_string(i) + " (" + g9(r.series_.time[i]) + " ms) does not follow row " +
+             std::to_string(i - 1) + " (" + g9(r.series_.time[i - 1]) + " ms)");
+  if (rows > 0 && !(r.series_.time.back() <= time / ms * (1 + 1e-12) + 1e-15))
+    s.fail("column time: the last row (" + g9(r.series_.time.back()) + " ms) lies after the checkpoint's time " +
+           g9(time / ms) + " ms");
   if (r.scene_.cells) {
     r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
     r.monitor_->load(f.group("cells"), path);
@@ -244,6 +281,7 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
                             std::to_string(c + 1) + " is not a membrane particle of that cell");
       }
   }
+  r.remove_frames_after_checkpoint();
   r.setup_solver(true);
   r.solver_->time = time;
   r.solver_->steps = steps;

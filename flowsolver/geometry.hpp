@@ -55,7 +55,13 @@ struct WallSurface {
 WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_size);
 // STL or gmsh .msh through gmsh. If `periodic_x`, the triangles lying on the planes of the
 // smallest and largest x are caps.
+// Every node is checked finite and within +-1e6 um (else std::runtime_error naming the file
+// and the node); an STL file's coordinates are checked before gmsh reads it.
 WallSurface load_surface(const std::string& path, bool periodic_x);
+// An STL file's vertex coordinates (ASCII or binary), checked finite and within +-1e6 um before
+// gmsh sees them (gmsh aborts on a NaN); other files pass. Throws std::runtime_error naming the
+// file, the line (ASCII) or triangle (binary).
+void check_stl_coordinates(const std::string& path);
 // Orients a closed triangle soup consistently and outward (positive volume). Merges nodes
 // closer than `merge_tol`. Throws if the surface is not closed and manifold.
 WallSurface orient_closed_surface(Points x, std::vector<Triangle> tris, double merge_tol);

@@ -3,11 +3,17 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <queue>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -198,8 +204,69 @@ WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_si
   return s;
 }
 
+namespace {
+constexpr double kMaxCoordinate = 1e6;  // um: 1 m; beyond it the wall's geometry is not resolved in double
+
+bool ends_with_stl(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".stl";
+}
+
+void check_coordinate(const std::string& path, double v, const std::string& where) {
+  if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate)
+    throw std::runtime_error(path + ": " + where + ": coordinate " + std::to_string(v) +
+                             ": expected a finite number within +-1e6 um");
+}
+}  // namespace
+
+void check_stl_coordinates(const std::string& path) {
+  if (!ends_with_stl(path)) return;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open the surface file");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // binary: an 80-byte header, a triangle count, 50 bytes a triangle (normal, 3 vertices, 2 bytes)
+  if (bytes.size() >= 84) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + 80, 4);
+    if (bytes.size() == 84 + 50 * static_cast<std::uint64_t>(n)) {
+      for (std::uint32_t t = 0; t < n; ++t)
+        for (int k = 3; k < 12; ++k) {  // the vertices (the normal is not used)
+          float v = 0;
+          std::memcpy(&v, bytes.data() + 84 + 50 * static_cast<size_t>(t) + 4 * static_cast<size_t>(k), 4);
+          check_coordinate(path, v, "binary STL, triangle " + std::to_string(t + 1));
+        }
+      return;
+    }
+  }
+  // ASCII: every number after "vertex"
+  std::istringstream text(bytes);
+  std::string line;
+  long lineno = 0;
+  while (std::getline(text, line)) {
+    ++lineno;
+    std::istringstream ls(line);
+    std::string word;
+    if (!(ls >> word)) continue;
+    for (auto& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (word != "vertex") continue;
+    for (int k = 0; k < 3; ++k) {
+      std::string tok;
+      ls >> tok;
+      char* end = nullptr;
+      const double v = tok.empty() ? std::nan("") : std::strtod(tok.c_str(), &end);
+      if (tok.empty() || *end != '\0')
+        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": vertex: expected three numbers, got \"" +
+                                 line + "\"");
+      check_coordinate(path + ":" + std::to_string(lineno), v, "vertex");
+    }
+  }
+}
+
 WallSurface load_surface(const std::string& path, bool periodic_x) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": surface file not found");
+  check_stl_coordinates(path);  // gmsh aborts (an assertion in its R-tree) on a non-finite one
   GmshSession session;
   // gmsh's API reports errors by throwing std::string (4.8) as well as std::exception
   try {
@@ -219,6 +286,11 @@ WallSurface load_surface(const std::string& path, bool periodic_x) {
     throw std::runtime_error(path + ": gmsh: " + e);
   }
   if (tris.empty()) throw std::runtime_error(path + ": holds no triangles (a closed triangulated surface is expected)");
+  for (Eigen::Index i = 0; i < x.cols(); ++i)
+    if (!x.col(i).allFinite() || x.col(i).cwiseAbs().maxCoeff() > kMaxCoordinate)
+      throw std::runtime_error(path + ": node " + std::to_string(i + 1) + " at (" + std::to_string(x(0, i)) + ", " +
+                               std::to_string(x(1, i)) + ", " + std::to_string(x(2, i)) +
+                               ") um: expected finite coordinates within +-1e6 um");
   const double scale = (x.rowwise().maxCoeff() - x.rowwise().minCoeff()).norm();
   WallSurface s;
   try {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "rbc/config_tool.hpp"
 #include "rbc/io.hpp"
 #include "rbc/version.hpp"
 #include "runner.hpp"
@@ -13,6 +14,7 @@
 using namespace rbc;
 
 int main(int argc, char** argv) {
+  io::ignore_file_size_signal();
   CLI::App app{"flowsolver: weakly compressible SPH flow through capillaries and the shear channel.\n" +
                version_string()};
   std::string scene_path, resume_path, continue_path;
@@ -32,7 +34,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   try {
     if (!resume_path.empty() && !scene_path.empty())
@@ -41,7 +43,8 @@ int main(int argc, char** argv) {
       throw config::ConfigError("--continue needs a scene file and no --resume");
     std::unique_ptr<flow::Runner> runner;
     if (!continue_path.empty()) {
-      const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      flow::resolve_paths(cfg);
       const std::string why = std::filesystem::exists(continue_path)
                                   ? flow::Runner::continue_mismatch(continue_path, cfg)
                                   : "there is no checkpoint " + continue_path;
@@ -54,7 +57,8 @@ int main(int argc, char** argv) {
     } else if (!resume_path.empty()) {
       runner = flow::Runner::resume(resume_path, overrides, std::cout);
     } else {
-      const auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      auto cfg = config::Config::load(flow::schema(), scene_path, overrides);
+      flow::resolve_paths(cfg);
       runner = std::make_unique<flow::Runner>(cfg, std::cout);
     }
     const auto status = runner->run();

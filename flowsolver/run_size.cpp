@@ -22,6 +22,17 @@ RunSize estimate_run_size(double lx, double ly, double lz, double dp, double h_f
   return s;
 }
 
+void add_cells(RunSize& s, double cells, int nodes) {
+  s.cells = cells;
+  s.cell_nodes = cells * nodes;
+  s.bytes += s.cell_nodes * (600.0 + 20.0 * s.neighbours + 300.0);
+}
+
+void add_samples(RunSize& s, double samples, double cells) {
+  s.samples = samples;
+  s.bytes += samples * (100.0 + 400.0 * cells);
+}
+
 double memory_limit_bytes(double max_memory_gb) {
   if (max_memory_gb > 0) return max_memory_gb * 1e9;
   const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES)), page = static_cast<double>(sysconf(_SC_PAGESIZE));
@@ -34,16 +45,20 @@ std::string describe(const RunSize& s, double limit_bytes) {
   o << "size estimate: " << s.particles << " particles (bounding box), " << s.neighbours
     << " neighbours each, " << s.bytes / 1e9 << " GB (limit " << limit_bytes / 1e9 << " GB, run.max_memory)";
   if (s.mesh_triangles > 0) o << ", wall mesh " << s.mesh_triangles << " triangles";
+  if (s.cells > 0) o << ", " << s.cells << " cells of " << s.cell_nodes / s.cells << " nodes";
+  if (s.samples > 0) o << ", " << s.samples << " time-series samples";
   return o.str();
 }
 
-void check_run_size(const RunSize& s, double limit_bytes, const std::string& what) {
+void check_run_size(const RunSize& s, double limit_bytes, const std::string& what, const std::string& remedy) {
   if (s.mesh_triangles > 2e7)
     throw config::ConfigError(describe(s, limit_bytes) + ": the wall mesh would need more than 2e7 triangles; " +
                               "raise the mesh size or shrink the geometry (" + what + ")");
   if (!(s.bytes <= limit_bytes))
-    throw config::ConfigError(describe(s, limit_bytes) + ": more memory than the limit; coarsen sph.dp, " +
-                              "shrink the geometry or lower sph.h_factor (" + what + "), or raise run.max_memory");
+    throw config::ConfigError(describe(s, limit_bytes) + ": more memory than the limit; " +
+                              (remedy.empty() ? std::string("coarsen sph.dp, shrink the geometry or lower sph.h_factor")
+                                              : remedy) +
+                              " (" + what + "), or raise run.max_memory");
 }
 
 }  // namespace rbc::flow

@@ -11,6 +11,8 @@ struct RunSize {
   double neighbours = 0;     // partners per particle within the support plus the list skin
   double bytes = 0;          // estimated peak memory
   double mesh_triangles = 0; // of the wall surface gmsh is asked to generate (0: none)
+  double cells = 0, cell_nodes = 0;  // membranes and their nodes in all (add_cells)
+  double samples = 0;        // time-series rows (add_samples)
 };
 
 // The estimate for a bounding box lx x ly x lz (um) seeded at spacing dp with h = h_factor dp
@@ -21,13 +23,20 @@ struct RunSize {
 RunSize estimate_run_size(double lx, double ly, double lz, double dp, double h_factor, double skin,
                           double mesh_area, double mesh_size);
 
+// Adds `cells` membranes of `nodes` nodes each: every node is a particle (2.4 kB, as above) and
+// holds ~300 bytes of membrane state (positions, forces, reference, topology).
+void add_cells(RunSize& s, double cells, int nodes);
+// Adds `samples` time-series rows (~100 bytes, and ~400 bytes per cell for the cells' rows).
+void add_samples(RunSize& s, double samples, double cells);
+
 // The memory a run may use: run.max_memory (GB) when > 0, else 80 % of the machine's physical
 // memory.
 double memory_limit_bytes(double max_memory_gb);
 
 // Throws config::ConfigError when the estimate exceeds the limit or gmsh would be asked for more
 // than 20 million triangles; `what` names the scene's keys that set the size.
-void check_run_size(const RunSize& s, double limit_bytes, const std::string& what);
+// `remedy` (default: a coarser dp, a smaller geometry or h) is what the message suggests.
+void check_run_size(const RunSize& s, double limit_bytes, const std::string& what, const std::string& remedy = "");
 
 // One line for the log: particles, neighbours, memory.
 std::string describe(const RunSize& s, double limit_bytes);

@@ -36,9 +36,20 @@ extern "C" void on_signal(int s) { g_signal = s; }
 
 }  // namespace
 
+void check_threads(const config::Config& cfg) {
+  // run.threads = 0 takes OMP_NUM_THREADS (or the cores): bounded like the key, before the
+  // runtime tries to start them (100000 threads: a segmentation fault with no message)
+  if (cfg.integer("run.threads") == 0 && omp_get_max_threads() > kMaxThreads)
+    throw config::ConfigError("key 'run.threads' = 0 takes OMP_NUM_THREADS, which asks for " +
+                              std::to_string(omp_get_max_threads()) + " threads; at most " +
+                              std::to_string(kMaxThreads) + " (set run.threads or OMP_NUM_THREADS lower)");
+}
+
 Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
+  check_threads(cfg);
   dir_ = cfg.string("run.output_dir");
   io::ensure_writable_dir(dir_);
+  lock_ = std::make_unique<io::DirLock>(dir_);
   if (const int n = io::remove_stale_temporaries(dir_)) log_ << "removed " << n << " temporaries left by a killed run in " << dir_ << "\n";
   scene_ = build_scene(cfg, true, particles_, log_);
   // the resolved scene (every key, overrides applied): `flowsolver scene.toml` reruns it
@@ -231,9 +242,25 @@ void Runner::sample() {
   next_sample_ = next_on_grid(solver_->time, sample_interval());
 }
 
-double Runner::sample_interval() const {
-  return scene_.cfg.real("run.series_interval") > 0 ? scene_.cfg.real("run.series_interval") * ms
-                                                    : 0.1 * scene_.cfg.real("run.output_interval") * ms;
+double Runner::sample_interval() const { return flow::sample_interval(scene_.cfg); }
+
+void Runner::remove_frames_after_checkpoint() {
+  // the files a stopped run wrote after its checkpoint carry indices from output_index_ (the
+  // particles) and from the cells' .pvd length on; the resumed run writes its own in their place
+  const long cells_from = monitor_ ? static_cast<long>(monitor_->frames()) : -1;
+  int removed = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    long index = -1, from = -1;
+    if (name.size() == 22 && name.rfind("particles_", 0) == 0 && name.compare(16, 4, ".vtu") == 0)
+      index = std::strtol(name.c_str() + 10, nullptr, 10), from = output_index_;
+    else if (name.size() == 16 && name.rfind("cells_", 0) == 0 && name.compare(12, 4, ".vtp") == 0 && cells_from >= 0)
+      index = std::strtol(name.c_str() + 6, nullptr, 10), from = cells_from;
+    std::error_code rm;
+    if (index >= 0 && index >= from && fs::remove(it->path(), rm)) ++removed;
+  }
+  if (removed) log_ << "removed " << removed << " frames written after the checkpoint (the stopped run's last output)\n";
 }
 
 void Runner::write_series() {
@@ -405,6 +432,11 @@ RunStatus Runner::run() {
     }
   }
   finished_ = status == RunStatus::finished;
+  // The checkpoint first, then the last output: a stop off the output grid (a signal,
+  // run.max_steps, run.end_time, a stop rule) shows its final state, but the checkpoint holds
+  // only the rows and frames on the grid, so that a resumed run leaves every file as a run never
+  // stopped would (the off-grid row and frame are overwritten or removed on resume).
+  if (status != RunStatus::unstable) write_checkpoint(ckpath);
   if (status != RunStatus::unstable && last_output_ != solver_->time) {
     if (series_.time.empty() || series_.time.back() != solver_->time / ms) sample();  // once per time
     write_outputs();
@@ -416,7 +448,6 @@ RunStatus Runner::run() {
     monitor_->write_tables(dir_, finished_);  // with the final outcome
     std::fprintf(stdout, "cells: leading cell %s\n", monitor_->outcome(finished_).c_str());
   }
-  if (status != RunStatus::unstable) write_checkpoint(ckpath);
   if (!series_.viscous_bound.empty())
     std::fprintf(stdout, "viscous step: sph.viscous_number %.4g, Gershgorin bound %.4g (lowest of %zu samples)\n",
                  solver_->params().visc,

@@ -2,10 +2,12 @@
 // The run loop of flowsolver: steps, progress lines, VTK / time-series outputs, checkpoints
 // (at an interval and on SIGINT / SIGTERM), resume, and instability detection. Per-cell
 // diagnostics and the cells' stop rules are the CellMonitor's.
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include "rbc/io.hpp"
 #include "rbc/vtk_writer.hpp"
 #include "cell_monitor.hpp"
 #include "membrane_contact.hpp"
@@ -36,6 +38,10 @@ struct Series {  // one row per sample
     f("wall_depth", wall_depth, "um");
   }
 };
+
+// run.threads, and OMP_NUM_THREADS where run.threads = 0, within kMaxThreads; throws
+// config::ConfigError otherwise. Runs before any output is made.
+void check_threads(const config::Config& cfg);
 
 enum class RunStatus { finished, interrupted, unstable };
 
@@ -103,6 +109,11 @@ class Runner {
   double sample_interval() const;  // run.series_interval, or a tenth of run.output_interval (us)
   std::string dir_, message_;
   std::string membrane_digest_;  // membrane_digest() of the cells the run began with (cells only)
+  std::unique_ptr<io::DirLock> lock_;  // one writer per output directory, for the run's life
+  // A resumed run: the frames (particles_*.vtu, cells_*.vtp) that a stopped run wrote after its
+  // checkpoint (its final, off-grid output) are removed, so that the resumed run leaves the files
+  // of a run never stopped.
+  void remove_frames_after_checkpoint();
 };
 
 }  // namespace rbc::flow

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "rbc/units.hpp"
@@ -156,7 +158,8 @@ const config::Schema& schema() {
     real("run.series_interval", 0.0, "ms", "Time between time-series samples (0: output_interval / 10).", non_negative());
     real("run.checkpoint_interval", 0.01, "ms", "Time between checkpoints (0: only at the end and on SIGINT/SIGTERM).", non_negative());
     s.add({"run.output_dir", Type::string, std::string("results/flow"), "", "Output directory (created).", {}, {}});
-    s.add({"run.threads", Type::integer, std::int64_t{0}, "", "OpenMP threads (0: all cores).", at_least(0), {}});
+    s.add({"run.threads", Type::integer, std::int64_t{0}, "", "OpenMP threads (0: all cores, or OMP_NUM_THREADS; at most 1024).",
+           in_range(0, kMaxThreads, true, true), {}});
     s.add({"run.vtk", Type::boolean, true, "", "Write particle VTK files.", {}, {}});
     real("run.progress_interval", 5.0, "s", "Wall-clock seconds between progress lines.");
     s.add({"run.max_steps", Type::integer, std::int64_t{0}, "", "Stop after this many steps (0: no limit).", at_least(0), {}});
@@ -204,6 +207,40 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& ke
 
 }  // namespace
 
+void check_lengths(const config::Config& cfg) {
+  for (const auto& k : schema().keys()) {
+    if (k.unit != "um" || k.type != config::Type::real) continue;
+    const double v = cfg.real(k.key);
+    if (!(std::abs(v) <= kMaxLength)) {
+      std::ostringstream s;
+      s << "key '" << k.key << "': expected a length within +-" << kMaxLength << " um (1 m), got " << v;
+      throw config::ConfigError(s.str());
+    }
+  }
+}
+
+void resolve_paths(config::Config& cfg) {
+  namespace fs = std::filesystem;
+  for (const char* key : {"cells.membrane_file", "surface.file"}) {
+    const std::string v = cfg.string(key);
+    if (v.empty()) continue;
+    std::error_code ec;
+    const fs::path c = fs::canonical(v, ec);  // a file that does not exist stays as given: its reader names it
+    if (!ec) cfg.resolve(key, c.string(), "the absolute path of " + v);
+  }
+  const std::string out = cfg.string("run.output_dir");
+  if (!out.empty()) {
+    std::error_code ec;
+    const fs::path a = fs::weakly_canonical(fs::absolute(out), ec);
+    cfg.resolve("run.output_dir", (ec ? fs::absolute(out) : a).string(), "the absolute path of " + out);
+  }
+}
+
+double sample_interval(const config::Config& cfg) {
+  return cfg.real("run.series_interval") > 0 ? cfg.real("run.series_interval") * units::ms
+                                             : 0.1 * cfg.real("run.output_interval") * units::ms;
+}
+
 double Scene::shear_rate() const { return channel ? 2.0 * channel->plate_velocity / channel->height : 0.0; }
 
 bool Scene::escaped(double x, double y, double z) const {
@@ -215,6 +252,7 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
                   double seeded_dp) {
   using namespace units;
   Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0.05, 0, nullptr};
+  check_lengths(cfg);
   const double dp = cfg.real("sph.dp");
   const double h = cfg.real("sph.h_factor") * dp;
   const int layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
@@ -234,10 +272,30 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   Seeded seeded;
   // the run's size from the scene, before gmsh or the seeding (lx, ly, lz: the bounding box)
   const double limit = memory_limit_bytes(cfg.real("run.max_memory"));
+  // the cells' membrane file first (small, its sizes checked on reading): the run's size counts
+  // their nodes, before a placement or a particle is made (a train of 1e7 cells allocated 24 GB)
+  std::optional<MembraneFileData> membrane;
+  double cells = 0;
+  if (const std::string layout = cfg.string("cells.layout"); layout != "none") {
+    const std::string mf = cfg.string("cells.membrane_file");
+    if (mf.empty()) throw config::ConfigError("key 'cells.membrane_file': required when cells.layout = \"" + layout + "\"");
+    const std::string& centers = cfg.string("cells.centers");
+    cells = layout == "single"  ? 1.0
+            : layout == "train" ? static_cast<double>(cfg.integer("cells.count"))
+                                : static_cast<double>(std::count(centers.begin(), centers.end(), ';') + 1);
+    membrane = read_membrane_file(mf);
+  }
+  const double end_time = cfg.real("run.end_strain") > 0 ? 0.0 : cfg.real("run.end_time") * ms;  // strain: below
   auto check_size = [&](double lx, double ly, double lz, double mesh_area, double mesh_size, const std::string& keys) {
-    const RunSize rs =
+    RunSize rs =
         estimate_run_size(lx, ly, lz, dp, cfg.real("sph.h_factor"), cfg.real("sph.skin"), mesh_area, mesh_size);
     check_run_size(rs, limit, keys + ", sph.dp, sph.h_factor");
+    if (membrane) {
+      add_cells(rs, cells, membrane->topo.num_nodes);
+      add_samples(rs, end_time / sample_interval(cfg), cells);
+      check_run_size(rs, limit, "cells.count or cells.centers (the cells' " + std::to_string(membrane->topo.num_nodes) +
+                                    " nodes each)", "fewer cells");
+    }
     log << describe(rs, limit) << "\n";
   };
   const double wall = 2.0 * layers * dp;
@@ -367,13 +425,32 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     sc.end_time = cfg.real("run.end_strain") / std::abs(sc.shear_rate());
     log << "run: strain " << cfg.real("run.end_strain") << " -> end time " << sc.end_time / ms << " ms\n";
   }
+  {
+    // the outputs' counts: time-series rows (held in memory) and VTK frames (files)
+    const double samples = sc.end_time / sample_interval(cfg), frames = sc.end_time / (cfg.real("run.output_interval") * ms);
+    if (!(samples <= kMaxSamples) || !(frames <= kMaxFrames)) {
+      std::ostringstream s;
+      s << "keys 'run.end_time' (or run.end_strain), 'run.output_interval', 'run.series_interval': " << samples
+        << " time-series samples and " << frames << " output frames; at most " << kMaxSamples << " and " << kMaxFrames;
+      throw config::ConfigError(s.str());
+    }
+  }
   if (seed) particles = std::move(seeded.particles);
   // Red blood cells
   const std::string layout = cfg.string("cells.layout");
   if (layout != "none") {
-    const std::string mf = cfg.string("cells.membrane_file");
-    if (mf.empty()) throw config::ConfigError("key 'cells.membrane_file': required when cells.layout = \"" + layout + "\"");
-    MembraneFileData file = read_membrane_file(mf);
+    MembraneFileData file = std::move(*membrane);
+    if (layout == "train") {
+      const std::int64_t n = cfg.integer("cells.count");
+      const double last = cfg.real("cells.l1") + static_cast<double>(n - 1) * cfg.real("cells.spacing");
+      if (!(last < sc.flow_length)) {
+        std::ostringstream s;
+        s << "keys 'cells.count', 'cells.spacing', 'cells.l1': a train of " << n << " cells "
+          << cfg.real("cells.spacing") << " um apart from x = " << cfg.real("cells.l1") << " um ends at x = " << last
+          << " um, beyond the flow length " << sc.flow_length << " um (periodic: the cells would overlap)";
+        throw config::ConfigError(s.str());
+      }
+    }
     const std::string ax = cfg.string("cells.axis");
     const Eigen::Vector3d axis = ax == "x" ? Eigen::Vector3d::UnitX() : ax == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
     std::vector<CellPlacement> pl;

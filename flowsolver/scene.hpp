@@ -44,6 +44,21 @@ struct Scene {
 // adjusted to fit a periodic length; h and everything derived from dp follow it, so that a
 // resumed run continues bit for bit. Throws config::ConfigError / std::invalid_argument with
 // the reason for bad input.
+// Bounds on values that reach libraries or sizes (issue: a hostile user's inputs): OpenMP
+// threads, any length (a key in um), time-series rows and VTK frames of a run.
+inline constexpr int kMaxThreads = 1024;
+inline constexpr double kMaxLength = 1e6;      // um
+inline constexpr double kMaxSamples = 1e7;     // rows of flow.h5 (and of cells.h5 per cell)
+inline constexpr double kMaxFrames = 1e6;      // particles_NNNNNN.vtu
+// Every length key (unit um) within +-kMaxLength: throws config::ConfigError naming the key.
+void check_lengths(const config::Config& cfg);
+// The scene's file and directory keys made absolute and canonical (cells.membrane_file,
+// surface.file when the file exists; run.output_dir), so that a checkpoint names the same
+// files from any working directory. Called on a fresh scene and after --resume's overrides.
+void resolve_paths(config::Config& cfg);
+// run.series_interval, or a tenth of run.output_interval (us).
+double sample_interval(const config::Config& cfg);
+
 Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log,
                   double seeded_dp = 0.0);
 

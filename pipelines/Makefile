@@ -37,6 +37,18 @@ FLOWSOLVER := $(BUILD)/flowsolver/flowsolver
 STAMP   := $(BUILD)/.deps-ok
 PVSTAMP := $(BUILD)/.deps-paraview-ok
 
+# $(call canon_list,VAR): VAR's numbers in the canonical form their run directories are named by
+# (scripts/canon.py: 6.80 -> 6.8, 1e3 -> 1000), once, so that two spellings of one value cannot
+# be two make targets writing one directory; a duplicate or a bad value stops make here.
+define canon_list
+ifneq ($$(strip $$($(1))),)
+override $(1) := $$(strip $$(shell $(PYTHON) $(ROOT)/scripts/canon.py --what $(1) $$($(1)) || echo CANON-FAILED))
+ifneq ($$(filter CANON-FAILED,$$($(1))),)
+$$(error $(1): see the message above)
+endif
+endif
+endef
+
 .PHONY: all demo test test-long test-sanitize fuzz deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
 
 all: demo
@@ -133,6 +145,7 @@ $(FLOWSOLVER): | build ;
 # stopped half-way (Ctrl-C, a killed job) resumes from its checkpoint on the next make.
 S1_TAUS   ?= 0.5 1 2 3 5 10
 S1_STRAIN ?= 3
+$(eval $(call canon_list,S1_TAUS))
 # $(1): preset (quick | paper), $(2): membrane file
 define s1_rule
 $(RESULTS)/s1-$(1)/tau_%/done: $(CURDIR)/configs/s1_$(1).toml $(2) $(FLOWSOLVER) $(ROOT)/scripts/flow_run.sh | build

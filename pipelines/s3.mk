@@ -8,6 +8,7 @@
 # on the solver binary or the membrane file (a rebuild does not redo them; delete a run
 # directory to redo it).
 S3_L1S  ?= 3.4 11.4 19.4
+$(eval $(call canon_list,S3_L1S))
 S3_PAST ?= 10
 # further flowsolver keys for every run, e.g. S3_SET="run.vtk=false"
 S3_SET  ?=

@@ -10,6 +10,7 @@
 #   make -C pipelines s4-quick | s4   [S4_FACTORS="0.1 1 10 20 30 40 50 100"] [S4_PAST=10] [S4_TMAX=3]
 #                                     [S4_REST_TIME=0.05] [S4_FRAME_TIMES="0.1 0.3 0.5"] [-j N] [LAUNCHER=slurm]
 S4_FACTORS     ?= 0.1 1 10 20 30 40 50 100
+$(eval $(call canon_list,S4_FACTORS))
 S4_PAST        ?= 10
 S4_TMAX        ?= 3
 S4_REST_TIME   ?= 0.05

@@ -40,6 +40,11 @@ export LAUNCHER RUN_THREADS SLURM_PARTITION SLURM_ACCOUNT SLURM_TIME SLURM_MEM S
 
 S6PY := $(PYTHON) $(ROOT)/scripts/s6.py
 
+# The lists in canonical form, once (canon_list, Makefile): two spellings of one value would be
+# two targets for one run directory
+$(eval $(call canon_list,S6_PRESSURES))
+$(eval $(call canon_list,S6_DIAMETERS))
+
 # $(1): preset (quick | paper | smoke), $(2): membrane file (the bisection's runs need it even
 # when S6_DIAMETERS is empty, e.g. a bisection from S6_PREVIOUS alone)
 define s6_preset

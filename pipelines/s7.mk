@@ -4,6 +4,7 @@
 # then the report (scripts/s7.py): s7.csv, s7.md, s7_diameters.png.
 #   make -C pipelines s7-quick | s7     [S7_KS_FACTORS="1 5 10 20"] [S7_FORCE_MAX=200] [S7_STEPS=10] [-j N]
 S7_KS_FACTORS ?= 1 5 10 20
+$(eval $(call canon_list,S7_KS_FACTORS))
 S7_KS_BASE    ?= 1e-6
 S7_FORCE_MAX  ?= 200
 S7_STEPS      ?= 10

@@ -24,6 +24,7 @@ import sys
 
 import numpy as np
 
+import canon
 import runs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -31,9 +32,7 @@ NOT_PASSED = ("blocked", "not passed by T_max")
 HERE_RUN = "run directory"  # times.csv's source of a row read from this study's run directory
 
 
-def fmt(x):
-    """A diameter or pressure as it appears in a run directory name (6.8 -> '6.8', 1000 -> '1000')."""
-    return f"{round(float(x), 3):g}"
+fmt = canon.fmt  # (p, d_c) as a run directory names them: the one normalisation
 
 
 def run_dir(study, p, d):
@@ -225,15 +224,19 @@ def runs_at(study, p, previous=None):
     earlier report's rows at p whose run directory here has not finished (a study directory
     whose raw outputs are gone: a wiped scratch disk, another machine)."""
     base = os.path.join(study, f"p_{fmt(p)}")
-    ds = []
+    names = {}
     if os.path.isdir(base):
-        for name in os.listdir(base):
+        for name in sorted(os.listdir(base)):
             if name.startswith("d_"):
                 try:
-                    ds.append(float(name[2:]))
+                    d = float(name[2:])
                 except ValueError:
-                    pass
-    here = {d: read_run(study, p, d) for d in ds}
+                    continue
+                if not math.isfinite(d) or fmt(d) != name[2:]:
+                    raise SystemExit(f"s6: {os.path.join(base, name)}: not a run directory name of this study "
+                                     f"(d_{fmt(d) if math.isfinite(d) else '<number>'} would be); rename or remove it")
+                names[float(fmt(d))] = name
+    here = {d: read_run(study, p, d) for d in names}
     for d, r in earlier_rows(previous, p).items():
         if d not in here or here[d]["outcome"] == "missing":
             here[d] = r
@@ -320,10 +323,14 @@ def read_previous(path):
         r["dir"] = r["source"]
         if outcome != "passed":
             r["t_outlet"] = float("nan")
+        # one normalisation of (p, d_c) for every comparison: 3.8 and 3.8001 are one run directory
         key = float(fmt(r["p"]))
-        if any(q["d"] == r["d"] for q in out.get(key, [])):
-            raise SystemExit(f"s6: {path} line {n}: a second row for p_in {fmt(r['p'])} Pa, d_c {fmt(r['d'])} um")
         r["p"], r["d"] = key, float(fmt(r["d"]))
+        r["line"] = n
+        for q in out.get(key, []):
+            if q["d"] == r["d"]:
+                raise SystemExit(f"s6: {path}:{n}: p_in {fmt(r['p'])} Pa, d_c {fmt(r['d'])} um again "
+                                 f"(line {q['line']} has it: the same run directory); one row per run")
         out.setdefault(key, []).append(r)
     return out
 
@@ -726,13 +733,8 @@ def finish(plt, fig, ax, limit, ylabel, title, foot, path, dilated=None):
 
 
 def numbers(text, what):
-    try:
-        v = [float(x) for x in text.split()]
-    except ValueError:
-        raise SystemExit(f"s6: {what} must be numbers separated by spaces, got '{text}'")
-    if not v or any(not (x > 0) or math.isinf(x) for x in v):
-        raise SystemExit(f"s6: {what} must be positive numbers, got '{text}'")
-    return v
+    """A list's positive numbers in canonical form; duplicates refused (canon.numbers)."""
+    return canon.numbers(text, what, "s6")
 
 
 def main(argv):

@@ -1,6 +1,8 @@
 // shapegen: triangulated sphere -> minimised membrane energy -> biconcave rest shape.
 // Writes the membrane file (HDF5) for flowsolver, a VTK surface, the energy history and the
 // cross-section profile. See README.md.
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +61,7 @@ int run(const config::Config& cfg) {
   if (name.empty() || name.find('/') != std::string::npos)
     throw config::ConfigError("key 'output.name': expected a file base name without '/', got \"" + name + "\"");
   io::ensure_writable_dir(dir);
+  const io::DirLock lock(dir);  // one writer per output directory
   if (const int n = io::remove_stale_temporaries(dir))
     std::printf("removed %d temporaries left by a killed run in %s\n", n, dir.c_str());
   const fs::path base = fs::path(dir) / name;
@@ -66,7 +69,14 @@ int run(const config::Config& cfg) {
   const int nodes = static_cast<int>(cfg.integer("mesh.nodes"));
   const double radius = cfg.real("mesh.radius");
   const double vred = cfg.real("membrane.reduced_volume");
-  SurfaceMesh sphere = make_sphere_mesh(nodes, radius);
+  const auto mesh_t0 = std::chrono::steady_clock::now();
+  SurfaceMesh sphere = make_sphere_mesh(nodes, radius, [&](int it, int of) {
+    if (nodes < 20000) return;  // a second or less: no progress lines
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - mesh_t0).count();
+    std::printf("mesh: relaxing %d nodes on the sphere, iteration %d/%d, %.1f s, ETA %.0f s\n", nodes, it, of, el,
+                it > 0 ? el / it * (of - it) : 0.0);
+    std::fflush(stdout);
+  });
   auto topo = std::make_shared<const Topology>(sphere.topo);
   const MeshQuality q = mesh_quality(*topo, sphere.x);
   std::printf("mesh: %d nodes, %zu springs, %zu triangles (V-E+F = %d)\n", topo->num_nodes,
@@ -98,6 +108,13 @@ int run(const config::Config& cfg) {
   auto res = shapegen::minimize_rest_shape(membrane, x0, opt, &std::cout);
   std::printf("stopped: %s after %d evaluations, %.2f s\n", res.stop_reason.c_str(), res.evaluations, res.seconds);
 
+  // A result that is not finite (moduli or a radius so large that the energies overflow) is no
+  // rest shape: refused before anything is written
+  if (!res.x.allFinite() || !std::isfinite(res.history.back().energy.total) ||
+      !std::isfinite(res.history.back().max_force))
+    throw std::runtime_error("the minimisation produced a non-finite shape or energy (energy " +
+                             std::to_string(res.history.back().energy.total / J) +
+                             " J); no output written: check the moduli (membrane.*) and mesh.radius");
   // Rest shape: centre it at the origin (translation does not change any energy).
   res.x.colwise() -= centroid(res.x);
   const DiscShape shape = analyse_disc(*topo, res.x);

@@ -8,7 +8,8 @@ const config::Schema& schema() {
     Schema s;
     s.add({"mesh.nodes", Type::integer, std::int64_t{954}, "", "Nodes of the triangulated sphere (at most 200000).",
            in_range(12, 200000, true, true), {}});
-    s.add({"mesh.radius", Type::real, 3.1, "um", "Radius of the initial sphere.", positive(), {}});
+    s.add({"mesh.radius", Type::real, 3.1, "um", "Radius of the initial sphere (0.001 .. 1000 um).",
+           in_range(1e-3, 1e3, true, true), {}});
     s.add({"membrane.K_S", Type::real, 1e-6, "N/m", "Spring constant (stretching/compression).", positive(), {}});
     s.add({"membrane.K_B", Type::real, 1e-10, "N", "Bending constant (published form; helfrich uses kappa = c K_B).", positive(), {}});
     s.add({"membrane.K_a", Type::real, 3e-3, "N/m", "Local (per-triangle) area modulus.", positive(), {}});

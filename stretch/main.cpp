@@ -85,6 +85,7 @@ int run(const config::Config& cfg) {
   const std::string mf = cfg.string("input.membrane");
   const MembraneFileData file = read_membrane_file(mf);
   io::ensure_writable_dir(dir);
+  const io::DirLock lock(dir);  // one writer per output directory
   if (const int n = io::remove_stale_temporaries(dir))
     std::printf("removed %d temporaries left by a killed run in %s\n", n, dir.c_str());
 
@@ -123,6 +124,12 @@ int run(const config::Config& cfg) {
                                        opt.progress_every > 0 ? &std::cout : nullptr);
     x = one.shapes.back();
     const auto& row = one.rows.back();
+    // a shape or measure that is not finite is no result: refused before anything is written
+    if (!x.allFinite() || !std::isfinite(row.axial) || !std::isfinite(row.transverse) ||
+        !std::isfinite(row.area_ratio) || !std::isfinite(row.volume_ratio))
+      throw std::runtime_error("force " + std::to_string(k + 1) + " (" + std::to_string(row.force / pN) +
+                               " pN): the minimisation produced a non-finite shape or measure; no output written: "
+                               "check load.force_max and the membrane file's moduli");
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("force %zu/%zu  F %7.2f pN  axial %.3f um  transverse %.3f um  A/A0 %.4f  V/V0 %.4f  "
                 "%d evaluations, residual %.2g pN%s  %.1f s, ETA %.0f s\n",

@@ -109,3 +109,9 @@ add_test(NAME docs_config_reference COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}
          --shapegen $<TARGET_FILE:shapegen> --flowsolver $<TARGET_FILE:flowsolver> --stretch $<TARGET_FILE:stretch>
          --out ${CMAKE_SOURCE_DIR}/docs/guide/config-reference.md)
 set_tests_properties(docs_config_reference PROPERTIES LABELS docs TIMEOUT 120)
+
+# Reliability, second round: crashes, sizes, one writer per directory, a plain file size
+# limit, paths, exit codes, --set values and checkpoint tables (tests/cli/reliability.sh).
+add_test(NAME reliability_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reliability.sh $<TARGET_FILE:shapegen>
+         $<TARGET_FILE:flowsolver> $<TARGET_FILE:stretch>)
+set_tests_properties(reliability_inputs PROPERTIES LABELS "cli;reliability")

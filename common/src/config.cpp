@@ -239,9 +239,14 @@ void Config::apply_overrides(const std::vector<std::string>& overrides) {
     if (eq == std::string::npos || eq == 0)
       throw ConfigError(where + ": expected key=value");
     const std::string key = o.substr(0, eq), rhs = o.substr(eq + 1);
+    if (rhs.find_first_of("\n\r") != std::string::npos)
+      throw ConfigError("command line override of '" + key +
+                        "': the value holds a line break; expected one value on one line (TOML would read what "
+                        "follows the break as another key)");
     Value v;
     try {
       toml::table t = toml::parse("v = " + rhs);
+      if (t.size() != 1) throw ConfigError(where + ": expected one value");
       auto parsed = from_node(*t.get("v"));
       if (!parsed) throw ConfigError(where + ": arrays and dates are not accepted here");
       v = *parsed;

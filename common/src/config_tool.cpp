@@ -11,8 +11,14 @@
 
 namespace rbc {
 
+int cli_exit(const CLI::App& app, const CLI::ParseError& e) {
+  const int rc = app.exit(e);  // prints the help, the version or the parse error
+  return rc == 0 ? 0 : 2;      // CLI11's own codes (105-115) would not be the documented 2
+}
+
 int run_config_tool(int argc, char** argv, const ConfigTool& tool,
                     const std::function<int(const config::Config&)>& run) {
+  io::ignore_file_size_signal();
   CLI::App app{tool.about + "\n" + version_string()};
   std::string config_path;
   std::vector<std::string> overrides;
@@ -25,7 +31,7 @@ int run_config_tool(int argc, char** argv, const ConfigTool& tool,
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return cli_exit(app, e);
   }
   try {
     const auto cfg = config::Config::load(*tool.schema, config_path, overrides);

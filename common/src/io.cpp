@@ -2,6 +2,8 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -108,5 +110,48 @@ void write_text_file(const fs::path& path, const std::string& text) {
   write_bytes_checked(af.tmp_path(), path.string(), text.data(), text.size());
   af.commit();
 }
+
+DirLock::DirLock(const fs::path& dir) : path_((dir.empty() ? fs::path(".") : dir) / kName) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw IoError(path_.string() + ": cannot open the run directory's lock file: " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+      ::close(fd);
+      if (e != EWOULDBLOCK)
+        throw IoError(path_.string() + ": cannot lock the run directory: " + std::strerror(e));
+      std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : std::string("?");
+      while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+      throw LockedError(dir.string() + ": the output directory is in use by another run (pid " + pid + ", lock file " +
+                        path_.string() + "); one writer per directory: wait for it, stop it, or choose another "
+                        "output directory");
+    }
+    // the lock is ours if the file is still the one at the path (a holder ending at this moment
+    // removes it: then the lock just taken is on a file nobody else will open)
+    struct stat a {}, b {};
+    if (::fstat(fd, &a) == 0 && ::stat(path_.c_str(), &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+        const int e = errno;
+        ::close(fd);
+        throw WriteError(path_.string() + ": cannot write the lock file: " + std::strerror(e));
+      }
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw IoError(path_.string() + ": the lock file kept changing under this process (100 tries)");
+}
+
+DirLock::~DirLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // while still holding the lock: see the class comment
+  ::close(fd_);
+}
+
+void ignore_file_size_signal() { ::signal(SIGXFSZ, SIG_IGN); }
 
 }  // namespace rbc::io

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <stdexcept>
@@ -85,16 +86,38 @@ Points fibonacci_sphere(int n) {
 
 // Tangential relaxation on the unit sphere by short-range pair repulsion (a truncated
 // Thomson problem): evens out the node spacing left by the Fibonacci lattice, in particular
-// around the 12 (or more) nodes of valence 5.
-void relax_on_sphere(Points& x, int iterations) {
+// around the 12 (or more) nodes of valence 5. The pairs within the cutoff come from a cell grid
+// (O(N) per iteration instead of O(N^2): 10 000 nodes took 21.6 s), each node's partners j > i
+// in ascending order, so that every force is summed in the order of the all-pairs loop it
+// replaces: the same mesh, bit for bit.
+void relax_on_sphere(Points& x, int iterations, const std::function<void(int, int)>& progress) {
   const int n = static_cast<int>(x.cols());
   const double spacing = std::sqrt(4.0 * std::numbers::pi / n);  // mean node spacing
   const double cutoff = 2.5 * spacing;
+  const int cells = std::max(1, static_cast<int>(std::floor(2.0 / cutoff)));  // per axis over [-1, 1]
+  const double inv = cells / 2.0;
+  auto cell_of = [&](double v) { return std::clamp(static_cast<int>((v + 1.0) * inv), 0, cells - 1); };
+  std::vector<int> head, next(static_cast<size_t>(n)), partners;
   Points f(3, n);
   for (int it = 0; it < iterations; ++it) {
+    if (progress && it % 20 == 0) progress(it, iterations);
+    head.assign(static_cast<size_t>(cells) * cells * cells, -1);
+    for (int i = n - 1; i >= 0; --i) {  // each cell's list in ascending index
+      const size_t c = (static_cast<size_t>(cell_of(x(0, i))) * cells + cell_of(x(1, i))) * cells + cell_of(x(2, i));
+      next[static_cast<size_t>(i)] = head[c];
+      head[c] = i;
+    }
     f.setZero();
     for (int i = 0; i < n; ++i) {
-      for (int j = i + 1; j < n; ++j) {
+      partners.clear();
+      const int ci = cell_of(x(0, i)), cj = cell_of(x(1, i)), ck = cell_of(x(2, i));
+      for (int a = std::max(0, ci - 1); a <= std::min(cells - 1, ci + 1); ++a)
+        for (int b = std::max(0, cj - 1); b <= std::min(cells - 1, cj + 1); ++b)
+          for (int c = std::max(0, ck - 1); c <= std::min(cells - 1, ck + 1); ++c)
+            for (int j = head[(static_cast<size_t>(a) * cells + b) * cells + c]; j >= 0; j = next[static_cast<size_t>(j)])
+              if (j > i) partners.push_back(j);
+      std::sort(partners.begin(), partners.end());
+      for (const int j : partners) {
         const Eigen::Vector3d d = x.col(i) - x.col(j);
         const double r = d.norm();
         if (r >= cutoff) continue;
@@ -109,15 +132,19 @@ void relax_on_sphere(Points& x, int iterations) {
       x.col(i) = (x.col(i) + 0.02 * spacing * spacing * spacing * t).normalized();
     }
   }
+  if (progress) progress(iterations, iterations);
 }
 
 }  // namespace
 
-SurfaceMesh make_sphere_mesh(int num_nodes, double radius) {
+SurfaceMesh make_sphere_mesh(int num_nodes, double radius, const std::function<void(int, int)>& progress) {
   if (num_nodes < 12) throw std::invalid_argument("sphere mesh needs at least 12 nodes");
-  if (!(radius > 0)) throw std::invalid_argument("sphere radius must be positive");
+  if (num_nodes > kMaxSphereNodes)
+    throw std::invalid_argument("sphere mesh: " + std::to_string(num_nodes) + " nodes, at most " +
+                                std::to_string(kMaxSphereNodes));
+  if (!(radius > 0) || !std::isfinite(radius)) throw std::invalid_argument("sphere radius must be positive and finite");
   Points x = fibonacci_sphere(num_nodes);
-  relax_on_sphere(x, 200);
+  relax_on_sphere(x, 200, progress);
   SurfaceMesh m{Topology::from_triangles(num_nodes, convex_hull_triangles(x)), radius * x};
   return m;
 }

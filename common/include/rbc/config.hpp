@@ -62,8 +62,12 @@ class Config {
   static Config from_string(const Schema& schema, const std::string& toml_text,
                             const std::string& source_name);
 
-  // Applies "key=value" overrides (validated like file entries).
+  // Applies "key=value" overrides (validated like file entries). A value holding a line break
+  // is refused (TOML would read what follows it as another key, silently).
   void apply_overrides(const std::vector<std::string>& overrides);
+  // Sets one key as a program's own resolution of it (a path made absolute), validated like a
+  // file entry; `why` names the step in an error.
+  void resolve(const std::string& key, const Value& v, const std::string& why) { set(key, v, why); }
 
   double real(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;

@@ -7,7 +7,17 @@
 
 #include "rbc/config.hpp"
 
+namespace CLI {
+class App;
+class ParseError;
+}  // namespace CLI
+
 namespace rbc {
+
+// What a tool returns for a command-line parse outcome: 0 for --help and --version (printed),
+// 2 for a parse error (printed with the usage hint): the documented exit code of bad input,
+// not CLI11's own 105-115.
+int cli_exit(const CLI::App& app, const CLI::ParseError& e);
 
 struct ConfigTool {
   std::string name;         // "shapegen": the prefix of its error messages

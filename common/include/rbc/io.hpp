@@ -78,4 +78,34 @@ std::string file_digest(const std::filesystem::path& path);
 // IoError naming `what` (the final file) and the OS error.
 void write_bytes_checked(const std::string& tmp, const std::string& what, const char* data, size_t n);
 
+// A run directory that another live process is writing (DirLock): the tools exit 2.
+struct LockedError : IoError {
+  using IoError::IoError;
+};
+
+// One writer per output directory: an exclusive flock(2) on DIR/run.lock, held for the
+// object's life and released by the kernel on any exit (kill -9 included). The holder's pid is
+// written into the file; a second process is refused at once with LockedError naming it. The
+// file is removed when the holder ends normally; one left by a killed process is taken over
+// (its lock is gone with it). After taking the lock the file is checked to be still the one
+// at the path (another holder may have removed it in between): otherwise it tries again.
+class DirLock {
+ public:
+  static constexpr const char* kName = "run.lock";
+  explicit DirLock(const std::filesystem::path& dir);  // throws LockedError or IoError
+  ~DirLock();
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+// Ignore SIGXFSZ (a file size limit, `ulimit -f`): a write past the limit then fails with
+// EFBIG, and the tools take their full-disk path (exit 4, the previous files intact) instead
+// of being killed with no message and temporaries left behind. Every tool calls it first.
+void ignore_file_size_signal();
+
 }  // namespace rbc::io

@@ -3,6 +3,7 @@
 // term needs (springs = unique edges, hinges = pairs of triangles sharing an edge).
 #include <Eigen/Dense>
 #include <array>
+#include <functional>
 #include <vector>
 
 namespace rbc {
@@ -48,7 +49,11 @@ struct SurfaceMesh {
   Topology topo;
   Points x;
 };
-SurfaceMesh make_sphere_mesh(int num_nodes, double radius);
+// The sphere mesh: a Fibonacci lattice of num_nodes (12 .. kMaxSphereNodes) relaxed on the sphere
+// (200 iterations, O(N) each), then triangulated. `progress` (if set) is called with
+// (iteration, iterations) every 20 iterations and at the end.
+inline constexpr int kMaxSphereNodes = 200000;
+SurfaceMesh make_sphere_mesh(int num_nodes, double radius, const std::function<void(int, int)>& progress = {});
 
 // Triangulates points that lie on a convex surface (CGAL convex hull). Returns outward
 // oriented triangles. Throws if some point is not a hull vertex.
