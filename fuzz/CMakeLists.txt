@@ -6,9 +6,9 @@ foreach(t fuzz_config fuzz_membrane)
   target_link_libraries(${t} PRIVATE shapegen_lib)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
-# the checkpoint reader (a tiny plasma channel, no gmsh meshing) and the wall-surface checks
-# and queries: flowsolver's library
-foreach(t fuzz_checkpoint fuzz_surface)
+# the checkpoint reader (a tiny plasma channel, no gmsh meshing), the wall-surface checks and
+# queries, and a surface file through gmsh's readers: flowsolver's library
+foreach(t fuzz_checkpoint fuzz_surface fuzz_surface_file)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE flowsolver_lib hdf5::hdf5)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)

@@ -97,7 +97,7 @@ test-sanitize: deps
 # committed seed corpus (fuzz/corpus/<name>); a crash, a sanitizer finding or a failed check
 # stops it with the input saved in build-fuzz/crash-*.
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS := config membrane checkpoint surface
+FUZZ_TARGETS := config membrane checkpoint surface surface_file
 fuzz: deps
 	$(CLANG_CMAKE) -B $(FUZZBUILD) -DRBC_FUZZ=ON -DRBC_BUILD_TESTS=OFF >/dev/null
 	cmake --build $(FUZZBUILD) -j $(JOBS) $(foreach t,$(FUZZ_TARGETS),--target fuzz_$(t))

@@ -91,6 +91,8 @@ int run(const config::Config& cfg) {
   mod.K_A = cfg.real("membrane.K_A") * N_per_m;
   mod.K_V = cfg.real("membrane.K_V") * Pa;
   mod.bending = parse_bending_form(cfg.string("membrane.bending"));
+  mod.stretching = parse_stretching_form(cfg.string("membrane.stretching"));
+  mod.mu0 = cfg.real("membrane.mu0") * N_per_m;
   mod.kappa_per_KB = helfrich_kappa_per_KB();
   MembraneReference ref = MembraneReference::from_sphere(*topo, sphere.x, vred);
   std::printf("reference: A0 = %.4f um^2, V0 = %.4f um^3, bending %s (kappa = %.4e J, c = %.5f um)\n",

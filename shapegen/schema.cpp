@@ -16,6 +16,12 @@ const config::Schema& schema() {
     s.add({"membrane.K_A", Type::real, 2e-3, "N/m", "Global area modulus.", positive(), {}});
     s.add({"membrane.K_V", Type::real, 50.0, "N/m^2", "Volume penalty.", positive(), {}});
     s.add({"membrane.bending", Type::string, std::string("helfrich"), "", "Bending energy form.", {}, {"helfrich", "published"}});
+    s.add({"membrane.stretching", Type::string, std::string("harmonic"), "",
+           "In-plane springs: harmonic (membrane.K_S; the seed set) or wlc-pow (Fedosov 2010; membrane.mu0).", {},
+           {"harmonic", "wlc-pow"}});
+    s.add({"membrane.mu0", Type::real, 6.3e-6, "N/m",
+           "Small-strain shear modulus of the wlc-pow springs (sets their persistence length with the mean rest length).",
+           positive(), {}});
     s.add({"membrane.reduced_volume", Type::real, 0.6, "", "V0 / volume of the triangulated sphere.", in_range(0, 1, false, true), {}});
     s.add({"minimizer.start", Type::string, std::string("oblate"), "",
            "Start shape: the sphere squashed along z to V0 (oblate) or the sphere itself.", {}, {"oblate", "sphere"}});

@@ -96,7 +96,7 @@ int run(const config::Config& cfg) {
   const auto forces = stretch::force_list(cfg.real("load.force_max") * pN, static_cast<int>(cfg.integer("load.steps")));
 
   Provenance prov{version_string(), mf, io::file_digest(mf), cfg.to_toml(), 0, 0, patches.plus.size(), patches.minus.size()};
-  const double mu = stretch::lattice_shear_modulus(file.moduli.K_S);
+  const double mu = file.moduli.shear_modulus();  // sqrt(3) K_S / 4 (harmonic) or mu0 (wlc-pow)
   prov.mu = mu / N_per_m;
   prov.compliance = stretch::linear_axial_compliance(mu, extent(file.rest, frame.pull),
                                                     cfg.real("load.contact_diameter") / 2) * pN;

@@ -115,3 +115,6 @@ set_tests_properties(docs_config_reference PROPERTIES LABELS docs TIMEOUT 120)
 add_test(NAME reliability_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reliability.sh $<TARGET_FILE:shapegen>
          $<TARGET_FILE:flowsolver> $<TARGET_FILE:stretch>)
 set_tests_properties(reliability_inputs PROPERTIES LABELS "cli;reliability")
+add_test(NAME resume_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_outputs.sh $<TARGET_FILE:flowsolver>
+         $<TARGET_FILE:shapegen>)
+set_tests_properties(resume_outputs PROPERTIES LABELS "cli;reliability")

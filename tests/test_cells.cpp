@@ -316,9 +316,13 @@ TEST(Cells, CheckpointRoundTripWithCells) {
     EXPECT_TRUE((xa.array() == xc.array()).all()) << "largest difference " << (xa - xc).cwiseAbs().maxCoeff();
     EXPECT_EQ(a.particles().vx, c->particles().vx);
     EXPECT_EQ(a.particles().rho, c->particles().rho);
-    // the resumed run continues the diagnostics of the first part (plus the sample at the stop)
+    // the resumed run continues the diagnostics of the first part: its checkpoint holds them up
+    // to the last sample on the grid (the stop's own off-grid sample, b's last row per cell, is
+    // not in it: the resumed run leaves the rows of a run never stopped)
     ASSERT_GT(c->cell_rows().size(), b.cell_rows().size());
-    for (size_t k = 0; k < b.cell_rows().size(); ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
+    const size_t on_grid = b.cell_rows().size() - b.scene().cells->count();
+    for (size_t k = 0; k < on_grid; ++k) EXPECT_EQ(c->cell_rows()[k].DI, b.cell_rows()[k].DI);
+    for (size_t k = 0; k < on_grid; ++k) EXPECT_EQ(c->cell_rows()[k].time, b.cell_rows()[k].time);
   }
   // a run on a copy of the membrane file, the copy then rewritten (below)
   const std::string dm = tmpdir("ckm"), copy = dm + "/rbc.h5";
