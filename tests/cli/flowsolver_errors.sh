@@ -26,7 +26,8 @@ expect_error huge_dp "the wall mesh would need more than 2e7 triangles" --set sp
 expect_error huge_channel "more memory than the limit" --set geometry.type=channel --set sph.dp=0.01
 expect_error huge_h "more memory than the limit" --set sph.h_factor=100
 expect_error huge_mesh "the wall mesh would need more than 2e7 triangles" --set capillary.mesh_size=0.001
-expect_error huge_length "size estimate: 2.4e+12 particles" --set capillary.length=1e9
+expect_error huge_length "size estimate: 2.16e+09 particles" --set capillary.length=9e5
+expect_error length_beyond_1m "key 'capillary.length': expected a length within +-1e+06 um" --set capillary.length=1e9
 expect_error max_memory "more memory than the limit" --set run.max_memory=0.01
 mkdir -p "$work/a_dir"
 expect_error config_is_dir "is a directory; expected a TOML config file" "$work/a_dir"
@@ -49,7 +50,7 @@ expect_error garbage_msh "garbage.msh: gmsh cannot read it" --set geometry.type=
     IFS='|' read -r a b c <<<"$f"; echo "   vertex $a"; echo "   vertex $b"; echo "   vertex $c"
     echo "  endloop"; echo " endfacet"
   done; echo "endsolid t"; } >"$work/nan.stl"
-expect_error nan_stl "nan.stl: not a valid closed surface:" --set geometry.type=surface --set surface.file="$work/nan.stl"
+expect_error nan_stl "nan.stl:20: vertex: coordinate nan: expected a finite number within +-1e6 um" --set geometry.type=surface --set surface.file="$work/nan.stl"
 
 # issue #13, item 3: checkpoints with out-of-range values (a species of 9 corrupted the heap)
 ck=$work/ck

@@ -15,7 +15,7 @@ printf '[membrane]\nK_S = -1e-6\n' >"$work/negmod.toml"
 printf '[membrane\n' >"$work/broken.toml"
 expect_error unknown_key "unknown key 'membrane.K_Z'; valid keys: mesh.nodes" "$work/unknown.toml"
 expect_error negative_modulus "key 'membrane.K_S': expected a positive number (N/m)" "$work/negmod.toml"
-expect_error zero_radius "key 'mesh.radius': expected a positive number (um)" --set mesh.radius=0
+expect_error zero_radius "key 'mesh.radius': expected a number in [0.001, 1000] (um)" --set mesh.radius=0
 expect_error reduced_volume "key 'membrane.reduced_volume': expected a number in (0, 1]" --set membrane.reduced_volume=0
 expect_error few_nodes "key 'mesh.nodes': expected a number in [12, 200000], got 8" --set mesh.nodes=8
 expect_error no_parse "config does not parse" "$work/broken.toml"

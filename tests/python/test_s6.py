@@ -1,5 +1,6 @@
 """Tests of scripts/s6.py (issue #11): the divergent fit, the bisection, the report."""
 import math
+import subprocess
 import os
 import sys
 import tempfile
@@ -411,7 +412,12 @@ class Report(unittest.TestCase):
             f"{header}\n1000,4,passed,nan,1,v,1000,2.4\n": "line 2: column t_outlet_ms",
             f"{header}\n1000,4,passed,1,-3,v,1000,2.4\n": "line 2: column wall_s",
             f"{header}\n1000,4,passed,1\n": "line 2: expected 8 columns",
-            f"{header}\n{good}\n{good}\n": "line 3: a second row",
+            f"{header}\n{good}\n{good}\n": ":3: p_in 1000 Pa, d_c 4 um again (line 2 has it",
+            # near-duplicates are one run directory: 3.8 and 3.8001 (the later had silently won, moving
+            # the bracket), 1000 and 1e3 Pa
+            f"{header}\n1000,3.8,passed,1,1,v,1000,2.4\n1000,3.8001,blocked,,1,v,1000,2.4\n":
+                ":3: p_in 1000 Pa, d_c 3.8 um again (line 2 has it",
+            f"{header}\n{good}\n1e3,4.0,passed,1,1,v,1000,2.4\n": ":3: p_in 1000 Pa, d_c 4 um again",
         }
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "times.csv")
@@ -428,6 +434,40 @@ class Report(unittest.TestCase):
             with self.assertRaises(SystemExit) as e:
                 s6.read_previous(os.path.join(tmp, "absent.csv"))
             self.assertIn("absent.csv", str(e.exception))
+
+    def test_lists_are_canonical_and_duplicates_refused(self):
+        self.assertEqual(s6.numbers("1000 500 1.5e3", "S6_PRESSURES"), [1000.0, 500.0, 1500.0])
+        for text, want in (("1000 1e3", "'1000' and '1e3' are the same value (1000)"),
+                           ("3.8 3.80", "'3.8' and '3.80' are the same value (3.8)"),
+                           ("3.8001", "more than 3 decimals"), ("4 -1", "positive finite"), ("4 x", "'x'"),
+                           ("", "at least one number"), ("nan", "positive finite"), ("inf", "positive finite")):
+            with self.assertRaises(SystemExit) as e:
+                s6.numbers(text, "S6_DIAMETERS")
+            self.assertIn(want, str(e.exception), text)
+            self.assertIn("S6_DIAMETERS", str(e.exception))
+        # the command line the Makefiles call (scripts/canon.py): canonical values, exit 2 on a duplicate
+        canon = os.path.join(os.path.dirname(s6.__file__), "canon.py")
+        out = subprocess.run([sys.executable, canon, "--what", "S4_FACTORS", "0.10", "1.0", "1e1"], capture_output=True,
+                             text=True)
+        self.assertEqual((out.returncode, out.stdout.strip()), (0, "0.1 1 10"))
+        out = subprocess.run([sys.executable, canon, "--what", "S4_FACTORS", "1", "1.0"], capture_output=True, text=True)
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("S4_FACTORS: '1' and '1.0' are the same value", out.stderr)
+
+    def test_a_run_directory_not_named_canonically_is_refused(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            os.makedirs(os.path.join(tmp, "p_1000", "d_3.80"))
+            with self.assertRaises(SystemExit) as e:
+                s6.runs_at(tmp, 1000)
+            self.assertIn("d_3.80: not a run directory name of this study (d_3.8 would be)", str(e.exception))
+
+    def test_bisect_refuses_one_pressure_twice(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            args = ["bisect", "--study", tmp, "--solver", "x", "--scene", "s.toml", "--membrane", "m.h5", "--tmax", "2.4",
+                    "--pressures", "1000 1000", "--jobs", "2"]
+            with self.assertRaises(SystemExit) as e:
+                s6.main(args)
+            self.assertIn("'1000' and '1000' are the same value", str(e.exception))
 
     def test_a_grid_run_covered_by_an_earlier_report_is_not_run(self):
         header = ",".join(s6.PREVIOUS_COLUMNS)
