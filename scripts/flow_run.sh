@@ -32,8 +32,12 @@ if [[ ! -f $out/done && -f $ck ]]; then
 fi
 rm -f "$out/done"
 # flowsolver in the background, so that a signal to this script is handled at once (a
-# foreground child would defer the trap until it ended) and passed on to it
-"$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" "${cont[@]}" &
+# foreground child would defer the trap until it ended) and passed on to it; with
+# --pdeathsig it also gets SIGTERM (checkpoint, exit 130) when this script dies by SIGKILL,
+# instead of running on beside a relaunch (whose flowsolver its lock on OUT_DIR then refuses)
+die_with_us=()
+command -v setpriv >/dev/null 2>&1 && die_with_us=(setpriv --pdeathsig TERM --)
+"${die_with_us[@]}" "$solver" "$scene" --set cells.membrane_file="$membrane" --set run.output_dir="$out" "$@" "${cont[@]}" &
 child=$!
 trap 'kill -s TERM "$child" 2>/dev/null || true' TERM INT HUP
 while :; do

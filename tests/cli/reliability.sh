@@ -108,6 +108,19 @@ if kill -0 $spid 2>/dev/null && [[ -e $work/m/run.lock ]]; then
 fi
 wait $spid || fail "shapegen beside a refused second writer: exit $?"
 
+# a pipeline's run (scripts/flow_run.sh) killed with -9: its flowsolver stops too (SIGTERM:
+# checkpoint, exit 130) instead of running on beside a relaunch
+flow_run=$(dirname "$0")/../../scripts/flow_run.sh
+printf '[geometry]\ntype = "channel"\n' > "$work/ch.toml"
+"$flow_run" "$fs" "$work/fr" "$work/ch.toml" "$work/m/rbc.h5" "${ch[@]}" --set run.end_time=5 > "$work/fr.log" 2>&1 &
+frpid=$!
+for _ in $(seq 200); do [[ -s $work/fr/run.lock && -e $work/fr/checkpoint.h5 ]] && break; sleep 0.1; done
+solver_pid=$(cat "$work/fr/run.lock" 2>/dev/null)
+kill -9 $frpid; wait $frpid 2>/dev/null
+for _ in $(seq 100); do kill -0 "$solver_pid" 2>/dev/null || break; sleep 0.1; done
+if [[ -n $solver_pid ]] && ! kill -0 "$solver_pid" 2>/dev/null; then ok "flow_run.sh killed with -9: its flowsolver (pid $solver_pid) stopped"
+else fail "flow_run.sh killed with -9: flowsolver pid '$solver_pid' still runs"; kill -9 "$solver_pid" 2>/dev/null; fi
+
 # ---- a plain file size limit: exit 4 with the full-disk path's guarantees (SIGXFSZ ignored by the tools)
 out=$work/fsz
 (ulimit -f 50; exec "$fs" "${ch[@]}" --set run.end_time=0.002 --set run.output_dir="$out") > "$out.log" 2>&1
