@@ -153,7 +153,7 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
   std::unique_ptr<Runner> rp(new Runner(log));
   Runner& r = *rp;
   r.dir_ = cfg.string("run.output_dir");
-  io::ensure_writable_dir(r.dir_);
+  r.out_dir_ = std::make_unique<io::OutputDir>(r.dir_);
   r.lock_ = std::make_unique<io::DirLock>(r.dir_);
   if (const int n = io::remove_stale_temporaries(r.dir_)) log << "removed " << n << " temporaries left by a killed run in " << r.dir_ << "\n";
   const double dp = f.attr_double("dp_um");

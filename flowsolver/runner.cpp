@@ -48,7 +48,7 @@ void check_threads(const config::Config& cfg) {
 Runner::Runner(const config::Config& cfg, std::ostream& log) : log_(log) {
   check_threads(cfg);
   dir_ = cfg.string("run.output_dir");
-  io::ensure_writable_dir(dir_);
+  out_dir_ = std::make_unique<io::OutputDir>(dir_);  // removed again if refused before writing
   lock_ = std::make_unique<io::DirLock>(dir_);
   if (const int n = io::remove_stale_temporaries(dir_)) log_ << "removed " << n << " temporaries left by a killed run in " << dir_ << "\n";
   scene_ = build_scene(cfg, true, particles_, log_);
@@ -473,6 +473,7 @@ RunStatus Runner::run() {
                  solver_->params().mu_explicit * 1e-3, solver_->excess_pairs(), solver_->excess_rows(),
                  double(solver_->substeps) / double(solver_->substep_steps), solver_->substep_steps,
                  solver_->substep_seconds, 100 * solver_->substep_seconds / wall);
+  lock_.reset();  // the run is over: its directory is free for the next (a resume in this process too)
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);  // ru_maxrss in kB on Linux
   std::fprintf(stdout,

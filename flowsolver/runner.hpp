@@ -109,7 +109,8 @@ class Runner {
   double sample_interval() const;  // run.series_interval, or a tenth of run.output_interval (us)
   std::string dir_, message_;
   std::string membrane_digest_;  // membrane_digest() of the cells the run began with (cells only)
-  std::unique_ptr<io::DirLock> lock_;  // one writer per output directory, for the run's life
+  std::unique_ptr<io::OutputDir> out_dir_;  // before lock_: destroyed after it
+  std::unique_ptr<io::DirLock> lock_;  // one writer per output directory, from construction to the end of run()
   // A resumed run: the frames (particles_*.vtu, cells_*.vtp) that a stopped run wrote after its
   // checkpoint (its final, off-grid output) are removed, so that the resumed run leaves the files
   // of a run never stopped.

@@ -60,7 +60,7 @@ int run(const config::Config& cfg) {
   const std::string dir = cfg.string("output.dir"), name = cfg.string("output.name");
   if (name.empty() || name.find('/') != std::string::npos)
     throw config::ConfigError("key 'output.name': expected a file base name without '/', got \"" + name + "\"");
-  io::ensure_writable_dir(dir);
+  const io::OutputDir out_dir(dir);  // removed again if the run is refused before it writes
   const io::DirLock lock(dir);  // one writer per output directory
   if (const int n = io::remove_stale_temporaries(dir))
     std::printf("removed %d temporaries left by a killed run in %s\n", n, dir.c_str());

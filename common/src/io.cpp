@@ -111,6 +111,25 @@ void write_text_file(const fs::path& path, const std::string& text) {
   af.commit();
 }
 
+OutputDir::OutputDir(const fs::path& dir) : dir_(fs::absolute(dir.empty() ? fs::path(".") : dir)) {
+  // the topmost directory of the path that does not exist yet: what this object creates
+  std::error_code ec;
+  for (fs::path p = dir_; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    top_ = p;
+    if (p == p.parent_path()) break;
+  }
+  ensure_writable_dir(dir_);
+}
+
+OutputDir::~OutputDir() {
+  if (top_.empty()) return;
+  std::error_code ec;
+  for (fs::path p = dir_;; p = p.parent_path()) {  // only empty ones, only those this object made
+    if (!fs::is_empty(p, ec) || ec || !fs::remove(p, ec)) return;
+    if (p == top_ || p == p.parent_path()) return;
+  }
+}
+
 DirLock::DirLock(const fs::path& dir) : path_((dir.empty() ? fs::path(".") : dir) / kName) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);

@@ -76,6 +76,17 @@ expect omp_threads_100000 2 "takes OMP_NUM_THREADS, which asks for 100000 thread
 expect length_1e300 2 "key 'cells.center_x': expected a length within +-1e+06 um" "$work/o_len" \
   "$fs" --set geometry.type=channel --set cells.center_x=1e300 --set run.output_dir="$work/o_len"
 
+# a refusal after the output directory was made leaves no directory (and no parent it made)
+for t in flowsolver shapegen; do
+  d=$work/made_$t/sub
+  if [[ $t == flowsolver ]]; then "$fs" --set cells.layout=single --set cells.membrane_file="$work/none.h5" \
+      --set run.output_dir="$d" > /dev/null 2>&1
+  else "$sg" --set mesh.nodes=12 --set membrane.K_B=1e300 --set output.dir="$d" > /dev/null 2>&1; fi
+  rc=$?
+  [[ $rc -ne 0 && ! -e $work/made_$t ]] && ok "$t refused (exit $rc): no directory left" \
+    || fail "$t: exit $rc, left $(ls -R "$work/made_$t" 2>&1 | tr '\n' ' ')"
+done
+
 # ---- sizes: the cells are in the run's size estimate, checked before anything large exists
 for n in 10000000 2147483647 100000; do
   t0=$(date +%s.%N)

@@ -78,6 +78,22 @@ std::string file_digest(const std::filesystem::path& path);
 // IoError naming `what` (the final file) and the OS error.
 void write_bytes_checked(const std::string& tmp, const std::string& what, const char* data, size_t n);
 
+// Creates an output directory (ensure_writable_dir) and, where this object made it (and its
+// parents), removes them again at destruction while they are empty: a refusal after the directory was made (a bad
+// membrane file, a scene too large, a second writer) leaves nothing behind. Declare it before
+// the DirLock of the same directory, so that the lock file is gone first.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::filesystem::path& dir);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+ private:
+  std::filesystem::path dir_;
+  std::filesystem::path top_;  // the topmost directory this object created (empty: none)
+};
+
 // A run directory that another live process is writing (DirLock): the tools exit 2.
 struct LockedError : IoError {
   using IoError::IoError;
