@@ -58,9 +58,10 @@ WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_si
 // Every node is checked finite and within +-1e6 um (else std::runtime_error naming the file
 // and the node); an STL file's coordinates are checked before gmsh reads it.
 WallSurface load_surface(const std::string& path, bool periodic_x);
-// An STL file's vertex coordinates (ASCII or binary), checked finite and within +-1e6 um before
-// gmsh sees them (gmsh aborts on a NaN); other files pass. Throws std::runtime_error naming the
-// file, the line (ASCII) or triangle (binary).
+// An STL file checked before gmsh sees it: its vertex coordinates (ASCII or binary) finite and
+// within +-1e6 um (gmsh aborts on a NaN), and a binary file's triangle counts consistent with its
+// size (gmsh allocates what a header asks for: 842 million triangles for 127 bytes); other files
+// pass. Throws std::runtime_error naming the file, the line (ASCII) or triangle (binary).
 void check_stl_coordinates(const std::string& path);
 // Orients a closed triangle soup consistently and outward (positive volume). Merges nodes
 // closer than `merge_tol`. Throws if the surface is not closed and manifold.

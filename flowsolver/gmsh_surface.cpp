@@ -226,41 +226,57 @@ void check_stl_coordinates(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open the surface file");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // binary: an 80-byte header, a triangle count, 50 bytes a triangle (normal, 3 vertices, 2 bytes)
-  if (bytes.size() >= 84) {
-    std::uint32_t n = 0;
-    std::memcpy(&n, bytes.data() + 80, 4);
-    if (bytes.size() == 84 + 50 * static_cast<std::uint64_t>(n)) {
-      for (std::uint32_t t = 0; t < n; ++t)
-        for (int k = 3; k < 12; ++k) {  // the vertices (the normal is not used)
-          float v = 0;
-          std::memcpy(&v, bytes.data() + 84 + 50 * static_cast<size_t>(t) + 4 * static_cast<size_t>(k), 4);
-          check_coordinate(path, v, "binary STL, triangle " + std::to_string(t + 1));
-        }
-      return;
+  // ASCII (gmsh reads it as such when it starts with "solid" and holds vertices): every number
+  // after "vertex"
+  if (bytes.rfind("solid", 0) == 0) {
+    std::istringstream text(bytes);
+    std::string line;
+    long lineno = 0, vertices = 0;
+    while (std::getline(text, line)) {
+      ++lineno;
+      std::istringstream ls(line);
+      std::string word;
+      if (!(ls >> word)) continue;
+      for (auto& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      if (word != "vertex") continue;
+      for (int k = 0; k < 3; ++k) {
+        std::string tok;
+        ls >> tok;
+        char* end = nullptr;
+        const double v = tok.empty() ? std::nan("") : std::strtod(tok.c_str(), &end);
+        if (tok.empty() || *end != '\0')
+          throw std::runtime_error(path + ":" + std::to_string(lineno) + ": vertex: expected three numbers, got \"" +
+                                   line + "\"");
+        check_coordinate(path + ":" + std::to_string(lineno), v, "vertex");
+      }
+      ++vertices;
     }
+    if (vertices > 0) return;
   }
-  // ASCII: every number after "vertex"
-  std::istringstream text(bytes);
-  std::string line;
-  long lineno = 0;
-  while (std::getline(text, line)) {
-    ++lineno;
-    std::istringstream ls(line);
-    std::string word;
-    if (!(ls >> word)) continue;
-    for (auto& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (word != "vertex") continue;
-    for (int k = 0; k < 3; ++k) {
-      std::string tok;
-      ls >> tok;
-      char* end = nullptr;
-      const double v = tok.empty() ? std::nan("") : std::strtod(tok.c_str(), &end);
-      if (tok.empty() || *end != '\0')
-        throw std::runtime_error(path + ":" + std::to_string(lineno) + ": vertex: expected three numbers, got \"" +
-                                 line + "\"");
-      check_coordinate(path + ":" + std::to_string(lineno), v, "vertex");
-    }
+  // binary (else gmsh reads it so, and allocates what each header's triangle count asks for:
+  // a count beyond the file is refused here): blocks of an 80-byte header, a triangle count and
+  // 50 bytes a triangle (normal, 3 vertices, 2 bytes), which must tile the file exactly
+  size_t pos = 0;
+  std::uint64_t triangle = 0;
+  while (pos < bytes.size()) {
+    if (bytes.size() - pos < 84)
+      throw std::runtime_error(path + ": not an ASCII STL (\"solid\" with vertices) and not a binary one: " +
+                               std::to_string(bytes.size() - pos) + " bytes at offset " + std::to_string(pos) +
+                               " are too few for an 84-byte header");
+    std::uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + pos + 80, 4);
+    const std::uint64_t block = 84 + 50 * static_cast<std::uint64_t>(n);
+    if (block > bytes.size() - pos)
+      throw std::runtime_error(path + ": binary STL: the header at offset " + std::to_string(pos) + " gives " +
+                               std::to_string(n) + " triangles (" + std::to_string(block) + " bytes), the file holds " +
+                               std::to_string(bytes.size() - pos) + " from there");
+    for (std::uint32_t t = 0; t < n; ++t, ++triangle)
+      for (int k = 3; k < 12; ++k) {  // the vertices (the normal is not used)
+        float v = 0;
+        std::memcpy(&v, bytes.data() + pos + 84 + 50 * static_cast<size_t>(t) + 4 * static_cast<size_t>(k), 4);
+        check_coordinate(path, v, "binary STL, triangle " + std::to_string(triangle + 1));
+      }
+    pos += block;
   }
 }
 

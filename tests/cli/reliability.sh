@@ -67,6 +67,10 @@ for f in nan nan_binary huge huge_binary; do
   expect "stl_$f" 2 "expected a finite number within +-1e6 um" "$work/o_$f" \
     "$fs" --set geometry.type=surface --set surface.file="$work/$f.stl" --set run.output_dir="$work/o_$f"
 done
+# a binary STL whose header asks for 842 million triangles in 127 bytes (gmsh allocated 42 GB)
+printf '2%.0s' $(seq 126) > "$work/count.stl"
+expect stl_count_beyond_file 2 "binary STL: the header at offset 0 gives 842150450 triangles" "$work/o_count" \
+  "$fs" --set geometry.type=surface --set surface.file="$work/count.stl" --set run.output_dir="$work/o_count"
 expect radius_1e300 2 "key 'mesh.radius': expected a number in [0.001, 1000]" "$work/o_r" \
   "$sg" --set mesh.nodes=40 --set mesh.radius=1e300 --set output.dir="$work/o_r"
 expect threads_100000 2 "key 'run.threads': expected a number in [0, 1024]" "$work/o_t" \
