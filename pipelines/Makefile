@@ -1,4 +1,7 @@
 # Pipelines: every study from a clean machine. Never prompts; stops at the first failure.
+# One folder per study, pipelines/sN/ (S0-S7): its make fragment sN.mk (included below), its
+# configs sN_<preset>.toml, its analysis script and its committed result summaries results/<preset>/.
+# This Makefile holds what they share: deps, build, the tests, flow_job, canon_list, demo.
 #   make -C pipelines demo     install what is missing, build, run the main job (S0)
 #   make -C pipelines test     install, build, run the test suite (ctest, all but the label long)
 #   make -C pipelines test-long  the long tests (S2 quick with five cells; a cell blocked by a long 2.5 um section)
@@ -11,16 +14,16 @@
 #   make -C pipelines s1-quick         S1, one RBC in shear flow, one run per shear stress (quick preset)
 #   make -C pipelines s1               the same at the paper preset; S1_TAUS="5 10" picks the stresses,
 #                                      S1_STRAIN the strain each run goes to, make -j N runs N at once
-#   make -C pipelines s3-quick         S3, one RBC from three initial positions (pipelines/s3.mk; S3_L1S, S3_PAST)
+#   make -C pipelines s3-quick         S3, one RBC from three initial positions (pipelines/s3/s3.mk; S3_L1S, S3_PAST)
 #   make -C pipelines s3               the same at the paper preset
 #   make -C pipelines s4-quick         S4, bending stiffness: five RBCs per K_B factor, plus a rest check
-#   make -C pipelines s4               (pipelines/s4.mk; S4_FACTORS, S4_PAST, S4_TMAX, S4_FRAME_TIMES)
+#   make -C pipelines s4               (pipelines/s4/s4.mk; S4_FACTORS, S4_PAST, S4_TMAX, S4_FRAME_TIMES)
 #   make -C pipelines s5-quick         S5, three RBCs through a straight narrow section; parachute or bullet
-#   make -C pipelines s5               (pipelines/s5.mk; S5_PAST, S5_FRAMES)
-#   make -C pipelines s6-quick         S6, critical stenosis diameter: grid, bisection, fit (pipelines/s6.mk;
+#   make -C pipelines s5               (pipelines/s5/s5.mk; S5_PAST, S5_FRAMES)
+#   make -C pipelines s6-quick         S6, critical stenosis diameter: grid, bisection, fit (pipelines/s6/s6.mk;
 #   make -C pipelines s6               S6_PRESSURES, S6_DIAMETERS, S6_TOL choose; LAUNCHER=slurm for a cluster)
 #   make -C pipelines s7-quick         S7, optical-tweezers stretching: force-extension per K_S factor
-#   make -C pipelines s7               (pipelines/s7.mk; S7_KS_FACTORS, S7_FORCE_MAX, S7_STEPS)
+#   make -C pipelines s7               (pipelines/s7/s7.mk; S7_KS_FACTORS, S7_FORCE_MAX, S7_STEPS)
 #   make -C pipelines bench    benchmarks
 SHELL := /bin/bash
 .SHELLFLAGS := -euo pipefail -c
@@ -49,7 +52,7 @@ endif
 endif
 endef
 
-.PHONY: all demo test test-long test-sanitize fuzz deps build s0 s0-quick s0-published s1 s1-quick s2-plasma s2-plasma-quick s2-quick bench clean
+.PHONY: all demo test test-long test-sanitize fuzz deps build bench clean
 
 all: demo
 
@@ -112,59 +115,9 @@ fuzz: deps
 test-long: build
 	cd $(BUILD) && ctest --output-on-failure -L long
 
-# ---- S0 rest shape ----
-# $(1): output dir, $(2): config file, $(3): extra overrides
-define shapegen_rule
-$(1)/rbc.h5: $(2) $(SHAPEGEN) | build
-	$(SHAPEGEN) $(2) --set output.dir=$(1) $(3)
-$(1)/rbc_profile.png: $(1)/rbc.h5 $(ROOT)/scripts/plot_profile.py
-	$(PYTHON) $(ROOT)/scripts/plot_profile.py $(1)/rbc_profile.csv $(1)/rbc_energy.csv $$@
-endef
-$(eval $(call shapegen_rule,$(RESULTS)/s0,$(CURDIR)/configs/s0_paper.toml,))
-$(eval $(call shapegen_rule,$(RESULTS)/s0-quick,$(CURDIR)/configs/s0_quick.toml,))
-$(eval $(call shapegen_rule,$(RESULTS)/s0-published,$(CURDIR)/configs/s0_paper.toml,--set membrane.bending=published))
-
+# The programs are made by `build`; a rule that needs one waits for it.
 $(SHAPEGEN): | build ;
-
-s0: build $(RESULTS)/s0/rbc_profile.png
-s0-quick: build $(RESULTS)/s0-quick/rbc_profile.png
-s0-published: build $(RESULTS)/s0-published/rbc_profile.png
-
-# ---- plasma-only flow (flowsolver) ----
-# $(1): output dir, $(2): scene file
-define flow_rule
-$(1)/flow.h5: $(2) $(FLOWSOLVER) | build
-	$(FLOWSOLVER) $(2) --set run.output_dir=$(1)
-endef
-$(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(CURDIR)/configs/s2_plasma_paper.toml))
-$(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(CURDIR)/configs/s2_plasma_quick.toml))
 $(FLOWSOLVER): | build ;
-
-# ---- S1: one RBC in linear shear flow, one run per shear stress ----
-# Each run writes $(RESULTS)/s1-<preset>/tau_<tau>/ and, when finished, a `done` stamp; a run
-# stopped half-way (Ctrl-C, a killed job) resumes from its checkpoint on the next make.
-S1_TAUS   ?= 0.5 1 2 3 5 10
-S1_STRAIN ?= 3
-$(eval $(call canon_list,S1_TAUS))
-# $(1): preset (quick | paper), $(2): membrane file
-define s1_rule
-$(RESULTS)/s1-$(1)/tau_%/done: $(CURDIR)/configs/s1_$(1).toml $(2) $(FLOWSOLVER) $(ROOT)/scripts/flow_run.sh | build
-	$(ROOT)/scripts/flow_run.sh $(FLOWSOLVER) $$(@D) $$< $(2) --set channel.shear_stress=$$* --set run.end_strain=$(S1_STRAIN)
-$(RESULTS)/s1-$(1)/s1.png: $(foreach t,$(S1_TAUS),$(RESULTS)/s1-$(1)/tau_$(t)/done) $(ROOT)/scripts/s1_summary.py
-	$(PYTHON) $(ROOT)/scripts/s1_summary.py $(RESULTS)/s1-$(1)/s1 $(foreach t,$(S1_TAUS),$(RESULTS)/s1-$(1)/tau_$(t))
-endef
-$(eval $(call s1_rule,quick,$(RESULTS)/s0-quick/rbc.h5))
-$(eval $(call s1_rule,paper,$(RESULTS)/s0/rbc.h5))
-.PRECIOUS: $(RESULTS)/s1-quick/tau_%/done $(RESULTS)/s1-paper/tau_%/done
-s1-quick: build $(RESULTS)/s1-quick/s1.png
-s1: build $(RESULTS)/s1-paper/s1.png
-
-# ---- S2: five RBCs through the stenosed capillary ----
-$(RESULTS)/s2-quick/cells.h5: $(CURDIR)/configs/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build
-	$(FLOWSOLVER) $< --set cells.membrane_file=$(RESULTS)/s0-quick/rbc.h5 --set run.output_dir=$(@D)
-$(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/cells.h5 $(ROOT)/scripts/plot_cells.py
-	$(PYTHON) $(ROOT)/scripts/plot_cells.py $(<D) $@
-s2-quick: build $(RESULTS)/s2-quick/cells.png
 
 # One study run, the recipe of a run's `done` stamp (the first prerequisite is its scene):
 # flowsolver through flow_run.sh (resumes a stopped run) and launch_run.sh (LAUNCHER), its log
@@ -172,14 +125,9 @@ s2-quick: build $(RESULTS)/s2-quick/cells.png
 flow_job = mkdir -p $(@D) && $(ROOT)/scripts/launch_run.sh $(@D) $(ROOT)/scripts/flow_run.sh $(FLOWSOLVER) $(@D) \
   $< $(2) $(3) >>$(@D)/launch.log 2>&1 || { echo "$(1): run $(@D) failed; see $(@D)/launch.log" >&2; exit 1; }
 
-include $(CURDIR)/s3.mk
-include $(CURDIR)/s4.mk
-include $(CURDIR)/s5.mk
-include $(CURDIR)/s6.mk
-include $(CURDIR)/s7.mk
-
-s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
-s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5
+# The studies, one folder each (pipelines/<study>/: its make fragment, configs, analysis script
+# and committed results); s0 first (S7 uses its configs).
+include $(foreach s,s0 s1 s2 s3 s4 s5 s6 s7,$(CURDIR)/$(s)/$(s).mk)
 
 demo: s0 s2-quick
 	@echo ""

@@ -308,7 +308,7 @@ TEST(CellVolumeS2, QuickS2KeepsEveryCellsVolume) {
   omp_set_num_threads(2);
   std::ostringstream log;
   const auto cfg = config::Config::load(
-      flow::schema(), std::string(RBC_SOURCE_DIR) + "/pipelines/configs/s2_quick.toml",
+      flow::schema(), std::string(RBC_SOURCE_DIR) + "/pipelines/s2/s2_quick.toml",
       {"cells.membrane_file=" + membrane_file(), "run.stop_past_narrowest=10", "run.vtk=false",
        "run.checkpoint_interval=0", "run.progress_interval=60", "run.output_dir=" + tmpdir("s2")});
   flow::Runner r(cfg, log);
@@ -343,7 +343,7 @@ TEST(CellVolumeS2, QuickS2KeepsEveryCellsVolume) {
   // the same flow without cells, to the same time at the same sound speed
   std::ostringstream log0;
   const auto cfg0 = config::Config::load(
-      flow::schema(), std::string(RBC_SOURCE_DIR) + "/pipelines/configs/s2_quick.toml",
+      flow::schema(), std::string(RBC_SOURCE_DIR) + "/pipelines/s2/s2_quick.toml",
       {"cells.layout=none", "sph.sound_speed=" + num(r.scene().sph.c), "run.stop_when=end_time",
        "run.end_time=" + num(r.solver().time / units::ms), "run.vtk=false", "run.checkpoint_interval=0",
        "run.progress_interval=60", "run.output_dir=" + tmpdir("s2_plasma")});

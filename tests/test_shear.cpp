@@ -24,7 +24,7 @@ namespace {
 std::string tmpdir(const std::string& name) { return test::fresh_dir("rbc_shear_", name); }
 const std::string& membrane_file() { return test::quick_membrane_file(); }
 
-const std::string kQuickScene = std::string(RBC_SOURCE_DIR) + "/pipelines/configs/s1_quick.toml";
+const std::string kQuickScene = std::string(RBC_SOURCE_DIR) + "/pipelines/s1/s1_quick.toml";
 
 }  // namespace
 

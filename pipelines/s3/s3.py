@@ -14,9 +14,11 @@ import argparse
 import csv
 import math
 import os
+import sys
 
-import runs
-from runs import fmt
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py, canon.py
+import runs  # noqa: E402
+from runs import fmt  # noqa: E402
 
 WHO = "s3.py"
 

@@ -27,8 +27,10 @@ import argparse
 import csv
 import math
 import os
+import sys
 
-import runs
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py, canon.py
+import runs  # noqa: E402
 
 WHO = "s4.py"
 COLUMNS = ["time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um", "E_bending_J"]

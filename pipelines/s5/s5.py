@@ -23,7 +23,8 @@ import math
 import os
 import sys
 
-import runs
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py, canon.py
+import runs  # noqa: E402
 
 WHO = "s5.py"
 COLUMNS = ["time_ms", "x_um", "vx_m_per_s", "DI", "rear_depth_um"]

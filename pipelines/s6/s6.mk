@@ -1,13 +1,14 @@
 # ---- S6: the critical stenosis diameter (included by the Makefile) ----
 # One run per (p_in, d_c) in $(RESULTS)/s6-<preset>/p_<p>/d_<d>/, then, per pressure, the
 # bisection between the largest diameter not passed and the smallest passed (each step a real
-# run, through the same launcher), then the report (scripts/s6.py):
+# run, through the same launcher), then the report (s6.py, here):
 #   make -C pipelines s6-quick | s6        [S6_PRESSURES="1000 500"] [S6_DIAMETERS="..."] [-j N]
 #   make -C pipelines s6-quick LAUNCHER=slurm [SLURM_PARTITION=... SLURM_TIME=... ...]
 # A run stopped half-way resumes from its checkpoint on the next make; a run that has its
 # `done` stamp is not run again (delete the run directory to redo it). The runs do not depend
 # on the solver binary or the membrane file (a rebuild, or shapegen rerun after a new commit,
 # does not redo a sweep of hours); the report lists the versions that made them and flags a mix.
+S6_DIR := $(CURDIR)/s6
 S6_DIAMETERS ?= 8.4 7.6 6.8 6.0 5.2 4.4 3.6 2.8
 S6_PRESSURES ?= 500 1000 1500 2000 2500
 S6_TOL       ?= 0.1
@@ -24,7 +25,7 @@ S6_BISECT    ?= 1
 S6_PB        ?=
 # further flowsolver keys for every run, e.g. S6_SET="run.vtk=false"
 S6_SET       ?=
-# an earlier report's times.csv (e.g. docs/s6-quick/times.csv): its rows count for the runs whose
+# an earlier report's times.csv (e.g. pipelines/s6/results/quick/times.csv): its rows count for the runs whose
 # directories are not in this study (raw outputs gone), so the grid runs it covers are not run
 # again; the report marks them (source column)
 S6_PREVIOUS  ?=
@@ -38,7 +39,7 @@ S6_JOBS      ?= $(if $(filter slurm,$(LAUNCHER)),$(words $(S6_PRESSURES)),1)
 S6_BISECT_LEVELS ?= 1
 export LAUNCHER RUN_THREADS SLURM_PARTITION SLURM_ACCOUNT SLURM_TIME SLURM_MEM SLURM_EXTRA SLURM_POLL
 
-S6PY := $(PYTHON) $(ROOT)/scripts/s6.py
+S6PY := $(PYTHON) $(S6_DIR)/s6.py
 
 # The lists in canonical form, once (canon_list, Makefile): two spellings of one value would be
 # two targets for one run directory
@@ -48,15 +49,15 @@ $(eval $(call canon_list,S6_DIAMETERS))
 # $(1): preset (quick | paper | smoke), $(2): membrane file (the bisection's runs need it even
 # when S6_DIAMETERS is empty, e.g. a bisection from S6_PREVIOUS alone)
 define s6_preset
-S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(CURDIR)/configs/s6_$(1).toml --membrane $(2) \
+S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(S6_DIR)/s6_$(1).toml --membrane $(2) \
   --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
-$(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(ROOT)/scripts/s6.py FORCE $(if $(filter 1,$(S6_BISECT)),| $(2) $(FLOWSOLVER))
+$(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(S6_DIR)/s6.py FORCE $(if $(filter 1,$(S6_BISECT)),| $(2) $(FLOWSOLVER))
 	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS))))
 	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
 endef
 # $(1): preset, $(2): membrane file, $(3): p_in, $(4): d_c
 define s6_run
-$(RESULTS)/s6-$(1)/p_$(3)/d_$(4)/done: $(CURDIR)/configs/s6_$(1).toml | $(2) $(FLOWSOLVER)
+$(RESULTS)/s6-$(1)/p_$(3)/d_$(4)/done: $(S6_DIR)/s6_$(1).toml | $(2) $(FLOWSOLVER)
 	$(S6PY) run $$(S6_ARGS_$(1)) --pressure $(3) --diameter $(4) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
 endef
 S6_MEMBRANE_quick := $(RESULTS)/s0-quick/rbc.h5

@@ -24,10 +24,13 @@ import sys
 
 import numpy as np
 
-import canon
-import runs
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py, canon.py
+import canon  # noqa: E402
+import runs  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = os.path.dirname(os.path.abspath(__file__))  # pipelines/s6
+ROOT = os.path.dirname(os.path.dirname(HERE))  # the repository
+SCRIPTS = os.path.join(ROOT, "scripts")  # the shared helpers: launch_run.sh, flow_run.sh
 NOT_PASSED = ("blocked", "not passed by T_max")
 HERE_RUN = "run directory"  # times.csv's source of a row read from this study's run directory
 
@@ -72,7 +75,7 @@ def flow_command(a, p, d):
         "sph.background_pressure": fmt(background_pressure(p, a.background_pressure)),
         "run.end_time": f"{time_cap(p, a.tmax):.6g}",
     }
-    cmd = [os.path.join(HERE, "launch_run.sh"), out, os.path.join(HERE, "flow_run.sh"), a.solver, out, a.scene,
+    cmd = [os.path.join(SCRIPTS, "launch_run.sh"), out, os.path.join(SCRIPTS, "flow_run.sh"), a.solver, out, a.scene,
            a.membrane]
     for k, v in sets.items():
         cmd += ["--set", f"{k}={v}"]
@@ -279,8 +282,8 @@ def read_previous(path):
         raise SystemExit(f"s6: {path} line 1: expected the times.csv header "
                          f"{','.join(PREVIOUS_COLUMNS)}[,max_area_ratio,passage_limit_dilated_um][,min_wall_gap_um][,source], got '{','.join(table[0]) if table else ''}'")
     header = table[0]
-    root = os.path.dirname(HERE)  # a file in the repository (docs/s6-*/times.csv) is named from its root
-    shown = os.path.relpath(os.path.abspath(path), root)
+    # a file in the repository (pipelines/s6/results/*/times.csv) is named from its root
+    shown = os.path.relpath(os.path.abspath(path), ROOT)
     if shown.startswith(".."):
         shown = os.path.abspath(path)
     out = {}

@@ -10,7 +10,7 @@ if ! command -v pvbatch >/dev/null || [[ ! -d "$pypath/paraview" ]]; then
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$sg" "$root/pipelines/configs/s0_quick.toml" --set output.dir="$work/s0" --set minimizer.progress_every=0 >/dev/null
+"$sg" "$root/pipelines/s0/s0_quick.toml" --set output.dir="$work/s0" --set minimizer.progress_every=0 >/dev/null
 "$fs" --set capillary.length=16 --set capillary.constriction_diameter=10 --set capillary.constriction_x=8 \
   --set sph.dp=0.5 --set drive.inlet_pressure=280 --set cells.layout=single \
   --set cells.membrane_file="$work/s0/rbc.h5" --set run.end_time=0.002 --set run.output_interval=0.001 \

@@ -1,4 +1,4 @@
-"""Tests of scripts/s3.py (issue #10, S3): the per-case summary and the report's files, on
+"""Tests of pipelines/s3/s3.py (issue #10, S3): the per-case summary and the report's files, on
 synthetic run directories (cells.csv, scene.toml, done) as flowsolver and flow_run.sh write them."""
 import csv
 import math
@@ -7,7 +7,7 @@ import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "pipelines", "s3"))
 import s3  # noqa: E402
 
 HEADER = ("time_ms,cell,x_um,y_um,z_um,front_x_um,vx_m_per_s,vy_m_per_s,vz_m_per_s,DI,A_over_A0,V_over_Vrest,"

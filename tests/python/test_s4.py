@@ -1,4 +1,4 @@
-"""Tests of scripts/s4.py (issue #10, S4): the per-factor averages of the cells' largest energies
+"""Tests of pipelines/s4/s4.py (issue #10, S4): the per-factor averages of the cells' largest energies
 over the common window and over the run, the rest check, and the states, on synthetic run
 directories (cells.csv, scene.toml, done) as flowsolver and flow_run.sh write them."""
 import csv
@@ -7,7 +7,7 @@ import sys
 import tempfile
 import unittest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "pipelines", "s4"))
 import s4  # noqa: E402
 
 HEADER = "time_ms,cell,x_um,DI,E_total_J,Eb_over_Kb_um,E_bending_J\n"

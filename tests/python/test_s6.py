@@ -1,4 +1,4 @@
-"""Tests of scripts/s6.py (issue #11): the divergent fit, the bisection, the report."""
+"""Tests of pipelines/s6/s6.py (issue #11): the divergent fit, the bisection, the report."""
 import math
 import subprocess
 import os
@@ -8,7 +8,7 @@ import unittest
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "pipelines", "s6"))
 import s6  # noqa: E402
 
 GRID = [8.4, 7.6, 6.8, 6.0, 5.2, 4.4, 3.6, 2.8]
@@ -446,7 +446,7 @@ class Report(unittest.TestCase):
             self.assertIn(want, str(e.exception), text)
             self.assertIn("S6_DIAMETERS", str(e.exception))
         # the command line the Makefiles call (scripts/canon.py): canonical values, exit 2 on a duplicate
-        canon = os.path.join(os.path.dirname(s6.__file__), "canon.py")
+        canon = os.path.join(s6.SCRIPTS, "canon.py")
         out = subprocess.run([sys.executable, canon, "--what", "S4_FACTORS", "0.10", "1.0", "1e1"], capture_output=True,
                              text=True)
         self.assertEqual((out.returncode, out.stdout.strip()), (0, "0.1 1 10"))

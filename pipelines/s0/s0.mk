@@ -1,0 +1,22 @@
+# ---- S0: the rest shape (included by the Makefile) ----
+# shapegen's rest shape and its profile plot, in $(RESULTS)/s0 (paper preset, s0_paper.toml),
+# $(RESULTS)/s0-quick (s0_quick.toml) and $(RESULTS)/s0-published (the published bending form).
+#   make -C pipelines s0 | s0-quick | s0-published
+# The membrane files here are the inputs of S1-S6 (and s0_*.toml of S7's rest shapes).
+S0_DIR := $(CURDIR)/s0
+
+# $(1): output dir, $(2): config file, $(3): extra overrides
+define shapegen_rule
+$(1)/rbc.h5: $(2) $(SHAPEGEN) | build
+	$(SHAPEGEN) $(2) --set output.dir=$(1) $(3)
+$(1)/rbc_profile.png: $(1)/rbc.h5 $(ROOT)/scripts/plot_profile.py
+	$(PYTHON) $(ROOT)/scripts/plot_profile.py $(1)/rbc_profile.csv $(1)/rbc_energy.csv $$@
+endef
+$(eval $(call shapegen_rule,$(RESULTS)/s0,$(S0_DIR)/s0_paper.toml,))
+$(eval $(call shapegen_rule,$(RESULTS)/s0-quick,$(S0_DIR)/s0_quick.toml,))
+$(eval $(call shapegen_rule,$(RESULTS)/s0-published,$(S0_DIR)/s0_paper.toml,--set membrane.bending=published))
+
+.PHONY: s0 s0-quick s0-published
+s0: build $(RESULTS)/s0/rbc_profile.png
+s0-quick: build $(RESULTS)/s0-quick/rbc_profile.png
+s0-published: build $(RESULTS)/s0-published/rbc_profile.png

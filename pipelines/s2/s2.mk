@@ -1,0 +1,26 @@
+# ---- S2: the stenosed capillary (included by the Makefile) ----
+# Plasma alone (s2_plasma_<preset>.toml: $(RESULTS)/s2-plasma, s2-plasma-quick), and five RBCs
+# at the quick preset (s2_quick.toml: $(RESULTS)/s2-quick) until the 1st RBC's centre reaches
+# the narrowest point, with cells.png (scripts/plot_cells.py).
+#   make -C pipelines s2-quick | s2-plasma | s2-plasma-quick
+S2_DIR := $(CURDIR)/s2
+
+# ---- plasma-only flow (flowsolver) ----
+# $(1): output dir, $(2): scene file
+define flow_rule
+$(1)/flow.h5: $(2) $(FLOWSOLVER) | build
+	$(FLOWSOLVER) $(2) --set run.output_dir=$(1)
+endef
+$(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(S2_DIR)/s2_plasma_paper.toml))
+$(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(S2_DIR)/s2_plasma_quick.toml))
+
+# ---- five RBCs through the stenosed capillary ----
+$(RESULTS)/s2-quick/cells.h5: $(S2_DIR)/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build
+	$(FLOWSOLVER) $< --set cells.membrane_file=$(RESULTS)/s0-quick/rbc.h5 --set run.output_dir=$(@D)
+$(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/cells.h5 $(ROOT)/scripts/plot_cells.py
+	$(PYTHON) $(ROOT)/scripts/plot_cells.py $(<D) $@
+
+.PHONY: s2-plasma s2-plasma-quick s2-quick
+s2-plasma: build $(RESULTS)/s2-plasma/flow.h5
+s2-plasma-quick: build $(RESULTS)/s2-plasma-quick/flow.h5
+s2-quick: build $(RESULTS)/s2-quick/cells.png
