@@ -43,13 +43,13 @@ nav:
       - S6 critical diameter: studies/s6.md
       - S7 stretching: studies/s7.md
       - Committed summaries:
-          - S3 quick: s3-quick/s3.md
-          - S3 paper: s3-paper/s3.md
-          - S4 quick: s4-quick/s4.md
-          - S5 quick: s5-quick/s5.md
-          - S6 quick: s6-quick/critical_diameter.md
-          - S7 quick: s7-quick/s7.md
-          - S7 paper: s7-paper/s7.md
+          - S3 quick: studies/results/s3/quick/s3.md
+          - S3 paper: studies/results/s3/paper/s3.md
+          - S4 quick: studies/results/s4/quick/s4.md
+          - S5 quick: studies/results/s5/quick/s5.md
+          - S6 quick: studies/results/s6/quick/critical_diameter.md
+          - S7 quick: studies/results/s7/quick/s7.md
+          - S7 paper: studies/results/s7/paper/s7.md
   - Replicability: replicability.md
   - Performance: performance.md
   - Known limitations: known-limitations.md

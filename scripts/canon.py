@@ -7,7 +7,7 @@
 
 A study's list (S6_PRESSURES, S6_DIAMETERS, S1_TAUS, S3_L1S, S4_FACTORS, S7_KS_FACTORS) names one
 directory per value: two spellings of one value would be two make targets writing one directory
-at once. The Makefiles normalise each list once with this, and scripts/s6.py compares (p, d_c)
+at once. The Makefiles normalise each list once with this, and pipelines/s6/s6.py compares (p, d_c)
 only in this form.
 """
 import math

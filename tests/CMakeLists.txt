@@ -88,6 +88,10 @@ set_tests_properties(stretch_bad_input PROPERTIES LABELS cli)
 # S3 (issue #10): the report on synthetic run directories.
 add_test(NAME study_pipelines COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_pipelines.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(study_pipelines PROPERTIES LABELS study PROCESSORS 2 TIMEOUT 1500 COST 3000 RESOURCE_LOCK "build_tree;xvfb")
+# Every study target resolves as before the move into pipelines/<study>/ (issue #34): make -n of
+# each against tests/cli/make_targets.expected (seconds; no tools run).
+add_test(NAME make_targets COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/make_targets.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(make_targets PROPERTIES LABELS "study;cli" TIMEOUT 120)
 add_test(NAME s4_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s4.py)
 set_tests_properties(s4_analysis PROPERTIES LABELS unit)
 add_test(NAME s3_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s3.py)

@@ -104,7 +104,7 @@ def main():
     versions = sorted({m.get("version", "?") for m, _ in cases.values()})
     lines = [f"# S7 stretching{' (' + a.preset + ' preset)' if a.preset else ''}: force-extension per K_S factor", "",
              f"Made by {', '.join(versions)}" + (" (MIXED VERSIONS)" if len(versions) > 1 else "") + ".",
-             "Measured reference: Mills et al. 2004 (mean diameters of healthy cells; see scripts/s7.py), "
+             "Measured reference: Mills et al. 2004 (mean diameters of healthy cells; see pipelines/s7/s7.py), "
              f"shear modulus {MU_MEASURED[0]} uN/m (range {MU_MEASURED[1]}-{MU_MEASURED[2]}).", "",
              "| K_S factor | mu (uN/m) | rest shape (shapegen) | D0 (um) | d(axial)/dF first step (um/pN) | axial / transverse at max force (um) "
              "| A/A0, V/V0 at max force | unconverged rows | RMS distance to Mills 2004 (um, points) |",
