@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue #11: a reduced S6 sweep end to end through make (pipelines/s6.mk, preset smoke: one RBC,
+# Issue #11: a reduced S6 sweep end to end through make (pipelines/s6/s6.mk, preset smoke: one RBC,
 # 20 um capillary, dp 0.5, corner radius 2 um so that the narrow neck fits): two diameters at
 # one pressure, 8.4 um (passes, with its outlet time)
 # and 2.8 um (not through by the cap: the neck throttles the plasma, README "S6"), then the
