@@ -1,4 +1,4 @@
-add_library(shapegen_lib rest_shape.cpp schema.cpp)
+add_library(shapegen_lib rest_shape.cpp schema.cpp membrane_set.cpp)
 target_include_directories(shapegen_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shapegen_lib PUBLIC rbc_common NLopt::nlopt)
 

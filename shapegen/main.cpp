@@ -18,6 +18,7 @@
 #include "rbc/version.hpp"
 #include "rbc/vtk_writer.hpp"
 #include "rest_shape.hpp"
+#include "membrane_set.hpp"
 #include "schema.hpp"
 
 namespace fs = std::filesystem;
@@ -84,29 +85,39 @@ int run(const config::Config& cfg) {
   std::printf("mesh: edge length min %.4f mean %.4f max %.4f um, smallest angle %.2f deg\n", q.edge_min,
               q.edge_mean, q.edge_max, q.min_angle_deg);
 
-  MembraneModuli mod{};
-  mod.K_S = cfg.real("membrane.K_S") * N_per_m;
-  mod.K_B = cfg.real("membrane.K_B") * N;
-  mod.K_a = cfg.real("membrane.K_a") * N_per_m;
-  mod.K_A = cfg.real("membrane.K_A") * N_per_m;
-  mod.K_V = cfg.real("membrane.K_V") * Pa;
-  mod.bending = parse_bending_form(cfg.string("membrane.bending"));
-  mod.stretching = parse_stretching_form(cfg.string("membrane.stretching"));
-  mod.mu0 = cfg.real("membrane.mu0") * N_per_m;
-  mod.kappa_per_KB = helfrich_kappa_per_KB();
-  MembraneReference ref = MembraneReference::from_sphere(*topo, sphere.x, vred);
-  std::printf("reference: A0 = %.4f um^2, V0 = %.4f um^3, bending %s (kappa = %.4e J, c = %.5f um)\n",
-              ref.A0, ref.V0, to_string(mod.bending).c_str(), mod.kappa() / J, mod.kappa_per_KB);
-
-  Membrane membrane(topo, ref, mod);
+  const MembraneModuli mod = shapegen::moduli_from_config(cfg);
+  const auto set = shapegen::parse_membrane_set(cfg.string("membrane.model"));
   shapegen::MinimizerOptions opt;
   opt.start = cfg.string("minimizer.start");
   opt.max_evaluations = static_cast<int>(cfg.integer("minimizer.max_evaluations"));
   opt.ftol_rel = cfg.real("minimizer.ftol_rel");
   opt.xtol_abs = cfg.real("minimizer.xtol_abs");
   opt.progress_every = static_cast<int>(cfg.integer("minimizer.progress_every"));
-  const Points x0 = shapegen::initial_shape(sphere.x, opt.start, vred);
-  std::printf("minimising (NLopt LD_LBFGS) from the %s start; energies in nN um (1e-15 J)\n", opt.start.c_str());
+  // seed: the reference from the sphere, minimised from the start shape; physiological: the
+  // seed set's discocyte first, then its stress-free reference, relaxed from it
+  MembraneReference ref = MembraneReference::from_sphere(*topo, sphere.x, vred);
+  Points x0 = shapegen::initial_shape(sphere.x, opt.start, vred);
+  if (set == shapegen::MembraneSet::physiological) {
+    std::printf("membrane set physiological: stage 1, the seed set's discocyte (the stress-free reference)\n");
+    const auto disc = shapegen::seed_discocyte(topo, sphere.x, vred, opt, &std::cout);
+    const DiscShape d1 = analyse_disc(*topo, disc.x);
+    std::printf("stage 1: %s after %d evaluations; diameter %.3f um, %s\n", disc.stop_reason.c_str(), disc.evaluations,
+                d1.diameter, d1.is_biconcave() ? "biconcave" : "NOT biconcave");
+    if (!d1.is_biconcave())
+      throw std::runtime_error("the seed set's rest shape is not biconcave: no stress-free reference (mesh.nodes, "
+                               "membrane.reduced_volume, minimizer.*)");
+    ref = shapegen::stress_free_reference(*topo, disc.x);
+    x0 = disc.x;
+  }
+  std::printf("reference (%s): A0 = %.4f um^2, V0 = %.4f um^3, bending %s (kappa = %.4e J, c = %.5f um), springs %s "
+              "(shear modulus %.4g uN/m)\n",
+              set == shapegen::MembraneSet::physiological ? "stress-free discocyte" : "sphere", ref.A0, ref.V0,
+              to_string(mod.bending).c_str(), mod.kappa() / J, mod.kappa_per_KB, to_string(mod.stretching).c_str(),
+              mod.shear_modulus() / N_per_m * 1e6);
+
+  Membrane membrane(topo, ref, mod);
+  std::printf("minimising (NLopt LD_LBFGS) from the %s; energies in nN um (1e-15 J)\n",
+              set == shapegen::MembraneSet::physiological ? "stage-1 discocyte" : (opt.start + " start").c_str());
   auto res = shapegen::minimize_rest_shape(membrane, x0, opt, &std::cout);
   std::printf("stopped: %s after %d evaluations, %.2f s\n", res.stop_reason.c_str(), res.evaluations, res.seconds);
 
@@ -164,5 +175,9 @@ int main(int argc, char** argv) {
                           "shapegen: minimise the spring-network membrane energy of a triangulated sphere to the RBC "
                           "rest shape.",
                           "membrane.bending=published", &shapegen::schema()},
-                         run);
+                         [](const config::Config& given) {
+                           config::Config cfg = given;
+                           shapegen::apply_membrane_set(cfg);  // the set's values, echoed into the outputs
+                           return run(cfg);
+                         });
 }

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(rbc_tests
   test_mesh.cpp
   test_membrane_terms.cpp
+  test_membrane_set.cpp
   test_io.cpp)
 target_link_libraries(rbc_tests PRIVATE rbc_common shapegen_lib GTest::gtest_main hdf5::hdf5)
 gtest_discover_tests(rbc_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -209,6 +209,7 @@ Config Config::from_string(const Schema& schema, const std::string& text, const 
     auto v = from_node(*node);
     if (!v) throw ConfigError(src + ": key '" + key + "': arrays and dates are not accepted here");
     c.set(key, *v, src);
+    c.given_.insert(key);
   }
   return c;
 }
@@ -254,6 +255,7 @@ void Config::apply_overrides(const std::vector<std::string>& overrides) {
       v = rhs;  // a bare word: a string choice such as bending=published
     }
     set(key, v, where);
+    given_.insert(key);
   }
 }
 

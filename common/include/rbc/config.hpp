@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,8 @@ class Config {
   // Sets one key as a program's own resolution of it (a path made absolute), validated like a
   // file entry; `why` names the step in an error.
   void resolve(const std::string& key, const Value& v, const std::string& why) { set(key, v, why); }
+  // Whether the key was given in the file or by --set (not a default, not resolved).
+  bool is_set(const std::string& key) const { return given_.count(key) > 0; }
 
   double real(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;
@@ -89,6 +92,7 @@ class Config {
   const Value& get(const std::string& key) const;
   const Schema* schema_ = nullptr;
   std::map<std::string, Value> values_;
+  std::set<std::string> given_;  // keys from the file or --set
   std::string source_;
 };
 
