@@ -1,39 +1,190 @@
-"""Reading one flowsolver run directory for the study reports (s3.py, s4.py, s5.py).
+"""Reading one flowsolver run directory for the study reports (s3.py, s4.py, s5.py; s1_summary.py,
+s7.py, compare_runs.py, plot_cells.py and plot_profile.py use its checked readers too).
 
-A run directory holds what flowsolver writes (cells.csv, cells.pvd + cells_*.vtp, wall.vtp,
-scene.toml) and what scripts/flow_run.sh adds (`done`: "finished" or "unstable";
-wall_seconds: one "seconds exit_code" line per try). Every read names the file it failed on
-(SystemExit), since these files come from runs that may have been stopped half-way.
+A run directory holds what flowsolver writes (cells.csv, cells.h5, flow.h5, cells.pvd +
+cells_*.vtp, wall.vtp, scene.toml) and what scripts/flow_run.sh adds (`done`: "finished" or
+"unstable"; wall_seconds: one "seconds exit_code" line per try). These files come from runs that
+may have been stopped half-way, edited or copied in part, so every read is checked: a missing
+file, a file of another format, a missing dataset, attribute, column or key, a value that is
+not a finite number, a row with too few fields, columns of unequal length, two directories for
+one value. Each is refused with a SystemExit whose message is one line naming the file, the item
+(dataset / attribute / column and line / key) and what was expected; `cli` turns it into that
+line on stderr and exit 2 (bad input; 4 when an output cannot be written: WriteError), never a
+traceback. Reports are written through `Outputs`: every file to a temporary first, then all
+renamed, so a refusal leaves no file and no temporary behind.
 """
+import argparse
 import csv
-import itertools
+import io
+import math
 import os
 import sys
 import tomllib
 import xml.etree.ElementTree as ET
 
+import canon
 
-def fmt(x):
-    """A case's number as in its directory name: 3.4, 10, 0.1."""
-    return f"{round(float(x), 3):g}"
+fmt = canon.fmt  # a case's number as in its directory name: 3.4, 10, 0.1
 
 
-def state(d):
-    """missing | unfinished (a checkpoint, no `done`) | unstable | finished."""
+class WriteError(SystemExit):
+    """An output that could not be written (exit 4, as the tools)."""
+
+
+def cli(main, argv=None):
+    """Runs main(argv); a refusal (a SystemExit with a message) becomes that message on stderr and
+    exit 2 (WriteError: 4). Exits with main's return value otherwise. Temporaries of an Outputs
+    not yet renamed are removed on any exit."""
+    try:
+        try:
+            rc = main(argv) if argv is not None else main()
+        finally:
+            for out in list(_LIVE):
+                out._clean()
+    except WriteError as e:
+        print(e.code, file=sys.stderr)
+        sys.exit(4)
+    except SystemExit as e:
+        if isinstance(e.code, str):
+            print(e.code, file=sys.stderr)
+            sys.exit(2)
+        raise
+    sys.exit(rc or 0)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with one line on an error (the script, the argument, what was expected), exit 2."""
+
+    def __init__(self, who, **kw):
+        super().__init__(**kw)
+        self.who = who
+
+    def error(self, message):
+        raise SystemExit(f"{self.who}: {message} (--help for the usage)")
+
+
+def _number(low, strict, kind):
+    def parse(text):
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x) or (low is not None and (x <= low if strict else x < low)):
+            raise argparse.ArgumentTypeError(f"expected a {kind} number, got '{text}'")
+        return x
+    return parse
+
+
+positive = _number(0.0, True, "positive finite")
+nonnegative = _number(0.0, False, "finite non-negative")
+finite = _number(None, False, "finite")
+
+
+def positive_int(text):
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got '{text}'")
+    return n
+
+
+def number_list(text, what, who):
+    """The positive numbers of a list naming run directories, canonical, each once (canon.numbers)."""
+    return canon.numbers(text, what, who)
+
+
+def times_list(text, what, who):
+    """Finite non-negative numbers of a space-separated list (may be empty), each once."""
+    out = []
+    for tok in text.split():
+        try:
+            x = float(tok)
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x) or x < 0:
+            raise SystemExit(f"{who}: {what}: expected finite non-negative numbers separated by spaces, got '{tok}' "
+                             f"in '{text}'")
+        if x in out:
+            raise SystemExit(f"{who}: {what}: '{tok}' twice in '{text}': each value once")
+        out.append(x)
+    return out
+
+
+def study_dir(study, who):
+    if not os.path.isdir(study):
+        raise SystemExit(f"{who}: {study}: no such study directory")
+    return study
+
+
+def case_dir(study, prefix, value, who, what):
+    """study/<prefix><value> as the pipelines name it (canonical); refuses a second directory whose
+    name is another spelling of that value (kb_1 and kb_1.0): its runs would be silently left out."""
+    name = prefix + fmt(value)
+    try:
+        entries = os.listdir(study)
+    except OSError as e:
+        raise SystemExit(f"{who}: {study}: cannot list the study directory ({e.strerror})")
+    for entry in sorted(entries):
+        if entry == name or not entry.startswith(prefix):
+            continue
+        try:
+            x = float(entry[len(prefix):])
+        except ValueError:
+            continue
+        if math.isfinite(x) and fmt(x) == fmt(value):
+            raise SystemExit(f"{who}: {os.path.join(study, entry)}: another directory for {what} {fmt(value)} "
+                             f"(the pipelines name it {name}): one directory per value; rename or remove it")
+    return os.path.join(study, name)
+
+
+def state(d, who=""):
+    """missing | unfinished (a checkpoint, no `done`) | unstable | finished; `done` must hold one
+    of the last two (flow_run.sh's words)."""
+    at = f"{who}: " if who else ""
     done = os.path.join(d, "done")
     if not os.path.exists(done):
         return "unfinished" if os.path.exists(os.path.join(d, "checkpoint.h5")) else "missing"
-    with open(done) as f:
-        return "unstable" if f.read().strip() == "unstable" else "finished"
-
-
-def wall_seconds(d):
-    """Total wall time of every try of the run (s), 0 if none is recorded."""
     try:
-        with open(os.path.join(d, "wall_seconds")) as f:
-            return sum(float(line.split()[0]) for line in f if line.strip())
-    except (OSError, ValueError, IndexError):
+        with open(done) as f:
+            text = f.read().strip()
+    except (OSError, UnicodeDecodeError) as e:
+        raise SystemExit(f"{at}{done}: cannot read ({e})")
+    if text not in ("finished", "unstable"):
+        raise SystemExit(f"{at}{done}: expected 'finished' or 'unstable' (flow_run.sh writes one), "
+                         f"got '{text[:40]}'")
+    return text
+
+
+def wall_seconds(d, who=""):
+    """Total wall time of every try of the run (s), 0 if none is recorded; a line that is not
+    "seconds exit_code" is refused (file and line)."""
+    at = f"{who}: " if who else ""
+    path = os.path.join(d, "wall_seconds")
+    if not os.path.exists(path):
         return 0.0
+    total = 0.0
+    try:
+        with open(path) as f:
+            lines = f.readlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise SystemExit(f"{at}{path}: cannot read ({e})")
+    for n, line in enumerate(lines, start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        try:
+            s = float(fields[0])
+            int(fields[1])
+            ok = len(fields) == 2 and math.isfinite(s) and s >= 0
+        except (ValueError, IndexError):
+            ok = False
+        if not ok:
+            raise SystemExit(f"{at}{path} line {n}: expected 'seconds exit_code' (a finite number >= 0 and a whole "
+                             f"number), got '{line.strip()[:60]}'")
+        total += s
+    return total
 
 
 def scene(d, who):
@@ -41,43 +192,95 @@ def scene(d, who):
     try:
         with open(path, "rb") as f:
             return tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        sys.exit(f"{who}: {path}: cannot read the run's scene ({e})")
+    except (OSError, ValueError) as e:  # ValueError: TOMLDecodeError, UnicodeDecodeError
+        raise SystemExit(f"{who}: {path}: cannot read the run's scene ({e})")
 
 
 def scene_value(sc, key, path, who):
-    """sc["a"]["b"] for key "a.b", as a float; exits naming the file and key."""
+    """sc["a"]["b"] for key "a.b", a finite number (not a string or a boolean); exits naming the
+    file and key."""
     v = sc
+    for part in key.split("."):
+        if not isinstance(v, dict) or part not in v:
+            raise SystemExit(f"{who}: {path}/scene.toml: no key {key}")
+        v = v[part]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise SystemExit(f"{who}: {path}/scene.toml: {key}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def table(path, who, numeric, what="table"):
+    """(comment lines, header, rows, numbers) of a CSV whose '#' comment lines come before its
+    header: rows as dicts of the fields (strings), numbers as {column: [float]} for the columns in
+    `numeric`, each a finite number; every row has the header's number of fields. Each row's
+    line number is in rows[k]["#line"]. SystemExit naming the file, the line and the column."""
     try:
-        for part in key.split("."):
-            v = v[part]
-        return float(v)
-    except (KeyError, TypeError, ValueError) as e:
-        sys.exit(f"{who}: {path}/scene.toml: no number at {key} ({e})")
+        with open(path, newline="") as f:
+            lines = f.read().splitlines()
+    except FileNotFoundError:
+        raise SystemExit(f"{who}: {path}: missing (the {what})")
+    except (OSError, UnicodeDecodeError) as e:
+        raise SystemExit(f"{who}: {path}: cannot read the {what} ({e})")
+    comments, header, rows = [], None, []
+    numbers = {c: [] for c in numeric}
+    for n, line in enumerate(lines, start=1):
+        if header is None and line.startswith("#"):
+            comments.append(line)
+            continue
+        if not line.strip():
+            continue
+        try:
+            fields = next(csv.reader([line]))
+        except csv.Error as e:
+            raise SystemExit(f"{who}: {path} line {n}: not a CSV line ({e})")
+        if header is None:
+            header = fields
+            missing = [c for c in numeric if c not in header]
+            if missing:
+                raise SystemExit(f"{who}: {path} line {n}: no column {', '.join(missing)} in the header "
+                                 f"(expected {', '.join(numeric)}; a file of an older program?)")
+            continue
+        if len(fields) != len(header):
+            raise SystemExit(f"{who}: {path} line {n}: expected {len(header)} fields (the header's), got {len(fields)}"
+                             " (a truncated file?)")
+        row = dict(zip(header, fields))
+        for c in numeric:
+            try:
+                x = float(row[c])
+            except ValueError:
+                x = math.nan
+            if not math.isfinite(x):
+                raise SystemExit(f"{who}: {path} line {n}: column {c}: expected a finite number, got '{row[c]}'")
+            numbers[c].append(x)
+        row["#line"] = n
+        rows.append(row)
+    if header is None:
+        raise SystemExit(f"{who}: {path}: empty: expected a header line with the columns {', '.join(numeric)}")
+    return comments, header, rows, numbers
 
 
 def cells(d, who, columns):
-    """(version, {cell: {column: [float, ...]}}) from d/cells.csv; `columns` must all be there."""
+    """(version, {cell: {column: [float, ...]}}) from d/cells.csv; `columns` must all be there,
+    finite; cells are whole numbers >= 1; each cell's time_ms increases."""
     path = os.path.join(d, "cells.csv")
+    comments, _, rows, nums = table(path, who, ["cell", *columns], "cell samples")
     version = ""
+    if comments and "rbcflow" in comments[0]:
+        version = "rbcflow" + comments[0].split("rbcflow", 1)[1].rstrip()
     out = {}
-    try:
-        with open(path) as f:
-            first = f.readline()
-            if first.startswith("#") and "rbcflow" in first:
-                version = "rbcflow" + first.split("rbcflow", 1)[1].rstrip()
-            reader = csv.DictReader(line for line in itertools.chain([first], f) if not line.startswith("#"))
-            missing = [c for c in ["cell", *columns] if c not in (reader.fieldnames or [])]
-            if missing:
-                sys.exit(f"{who}: {path}: no column {', '.join(missing)} (a run of an older flowsolver?)")
-            for r in reader:
-                series = out.setdefault(int(r["cell"]), {c: [] for c in columns})
-                for c in columns:
-                    series[c].append(float(r[c]))
-    except (OSError, ValueError) as e:
-        sys.exit(f"{who}: {path}: cannot read the cell samples ({e})")
+    for k, r in enumerate(rows):
+        c = nums["cell"][k]
+        if c != int(c) or c < 1:
+            raise SystemExit(f"{who}: {path} line {r['#line']}: column cell: expected a whole number >= 1, "
+                             f"got '{r['cell']}'")
+        series = out.setdefault(int(c), {col: [] for col in columns})
+        if "time_ms" in columns and series["time_ms"] and nums["time_ms"][k] <= series["time_ms"][-1]:
+            raise SystemExit(f"{who}: {path} line {r['#line']}: column time_ms: {r['time_ms']} is not after cell "
+                             f"{int(c)}'s previous sample ({series['time_ms'][-1]:g}): expected increasing times")
+        for col in columns:
+            series[col].append(nums[col][k])
     if not out:
-        sys.exit(f"{who}: {path}: no samples")
+        raise SystemExit(f"{who}: {path}: no samples")
     return version, out
 
 
@@ -86,10 +289,117 @@ def cell_frames(d, who):
     path = os.path.join(d, "cells.pvd")
     try:
         root = ET.parse(path).getroot()
-        frames = [(float(e.get("timestep")), os.path.join(d, e.get("file"))) for e in root.iter("DataSet")]
-    except (OSError, ET.ParseError, TypeError, ValueError) as e:
-        sys.exit(f"{who}: {path}: cannot read the shape index ({e})")
+    except (OSError, ET.ParseError) as e:
+        raise SystemExit(f"{who}: {path}: cannot read the shape index ({e})")
+    frames = []
+    for k, e in enumerate(root.iter("DataSet"), start=1):
+        t, name = e.get("timestep"), e.get("file")
+        try:
+            x = float(t)
+        except (TypeError, ValueError):
+            x = math.nan
+        if not math.isfinite(x) or not name:
+            raise SystemExit(f"{who}: {path}: DataSet {k}: expected a finite timestep and a file, got "
+                             f"timestep={t!r} file={name!r}")
+        if any(x == f[0] for f in frames):
+            raise SystemExit(f"{who}: {path}: DataSet {k}: timestep {t} twice")
+        frames.append((x, os.path.join(d, name)))
     return sorted(frames)
+
+
+# ---------------------------------------------------------------------------------------------
+# HDF5 (flowsolver's cells.h5 and flow.h5)
+
+
+class h5_file:
+    """`with h5_file(path, who) as h:` an HDF5 file opened for reading; a missing file, one that is
+    not HDF5 or is truncated, or a read error inside the block exits naming the file."""
+
+    def __init__(self, path, who):
+        self.path, self.who = path, who
+
+    def __enter__(self):
+        import h5py
+        if not os.path.exists(self.path):
+            raise SystemExit(f"{self.who}: {self.path}: missing")
+        try:
+            self.h = h5py.File(self.path, "r")
+        except OSError as e:
+            raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (truncated, or of another format?): "
+                             f"{str(e).splitlines()[0] if str(e) else type(e).__name__}")
+        return self.h
+
+    def __exit__(self, kind, value, tb):
+        try:
+            self.h.close()
+        except Exception:  # noqa: BLE001 (closing a file being read; the error below names it)
+            pass
+        if kind is not None and issubclass(kind, OSError):
+            raise SystemExit(f"{self.who}: {self.path}: cannot read ({str(value).splitlines()[0] if str(value) else kind.__name__})")
+        return False
+
+
+def h5_dataset(h, name, path, who, length=None, finite=True):
+    """Dataset `name` of an open file as a 1-D float array: present, numeric, every value finite
+    (unless finite=False), `length` values when given (columns of one table)."""
+    import h5py
+    import numpy as np
+    obj = h.get(name)
+    if not isinstance(obj, h5py.Dataset):
+        raise SystemExit(f"{who}: {path}: no dataset {name}" + (" (a group of that name)" if obj is not None else ""))
+    if obj.dtype.kind not in "fiu" or obj.ndim != 1:
+        raise SystemExit(f"{who}: {path}: dataset {name}: expected a 1-D array of numbers, got {obj.dtype} "
+                         f"{obj.shape}")
+    try:
+        a = np.asarray(obj[()], dtype=float)
+    except OSError as e:
+        raise SystemExit(f"{who}: {path}: dataset {name}: cannot read ({str(e).splitlines()[0]})")
+    if length is not None and a.size != length:
+        raise SystemExit(f"{who}: {path}: dataset {name}: {a.size} values, expected {length} (as the other columns "
+                         "of its table)")
+    if finite and not np.isfinite(a).all():
+        k = int(np.flatnonzero(~np.isfinite(a))[0])
+        raise SystemExit(f"{who}: {path}: dataset {name}: value {k} is {a[k]}, expected finite numbers")
+    return a
+
+
+def h5_number(obj, name, path, who, where=""):
+    """A finite numeric attribute `name` of a file, group or dataset (`where`: its name)."""
+    import numpy as np
+    at = f"attribute {where + '/' if where else ''}{name}"
+    if name not in obj.attrs:
+        raise SystemExit(f"{who}: {path}: no {at}")
+    v = obj.attrs[name]
+    try:
+        arr = np.asarray(v)
+        ok = arr.size == 1 and arr.dtype.kind in "fiu"
+        x = float(arr.reshape(-1)[0]) if ok else math.nan
+    except (TypeError, ValueError):
+        ok, x = False, math.nan
+    if not ok or not math.isfinite(x):
+        raise SystemExit(f"{who}: {path}: {at}: expected a finite number, got {v!r}")
+    return x
+
+
+def h5_text(obj, name, path, who, default=None):
+    """A string attribute (flowsolver writes fixed-length strings: bytes in h5py)."""
+    if name not in obj.attrs:
+        if default is not None:
+            return default
+        raise SystemExit(f"{who}: {path}: no attribute {name}")
+    v = obj.attrs[name]
+    if isinstance(v, bytes):
+        try:
+            return v.decode()
+        except UnicodeDecodeError:
+            raise SystemExit(f"{who}: {path}: attribute {name}: not UTF-8 text")
+    if not isinstance(v, str):
+        raise SystemExit(f"{who}: {path}: attribute {name}: expected text, got {v!r}")
+    return v
+
+
+# ---------------------------------------------------------------------------------------------
+# VTK surfaces
 
 
 def surface(path, who, field=None):
@@ -98,24 +408,30 @@ def surface(path, who, field=None):
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
     if not os.path.exists(path):
-        sys.exit(f"{who}: {path}: missing")
+        raise SystemExit(f"{who}: {path}: missing")
     r = vtkXMLPolyDataReader()
     r.SetFileName(path)
     r.Update()
     pd = r.GetOutput()
     if r.GetErrorCode() != 0 or pd is None or pd.GetPoints() is None:
-        sys.exit(f"{who}: {path}: not a readable VTK surface")
+        raise SystemExit(f"{who}: {path}: not a readable VTK surface")
     pts = vtk_to_numpy(pd.GetPoints().GetData()).astype(float)
     conn = vtk_to_numpy(pd.GetPolys().GetConnectivityArray())
     if conn.size % 3:
-        sys.exit(f"{who}: {path}: polygons that are not triangles")
+        raise SystemExit(f"{who}: {path}: polygons that are not triangles")
     tris = conn.reshape(-1, 3)
+    if not np.isfinite(pts).all():
+        raise SystemExit(f"{who}: {path}: points that are not finite")
+    if tris.size and (tris.min() < 0 or tris.max() >= len(pts)):
+        raise SystemExit(f"{who}: {path}: triangles naming points beyond the {len(pts)} points")
     values = None
     if field is not None:
         a = pd.GetPointData().GetArray(field)
         if a is None:
-            sys.exit(f"{who}: {path}: no point field {field}")
+            raise SystemExit(f"{who}: {path}: no point field {field}")
         values = vtk_to_numpy(a).astype(float)
+        if values.shape[0] != len(pts):
+            raise SystemExit(f"{who}: {path}: point field {field}: {values.shape[0]} values for {len(pts)} points")
     return pts, tris, values
 
 
@@ -137,12 +453,81 @@ def section(pts, tris, z):
     return np.array(out).reshape(-1, 4)
 
 
-def write_atomic(path, text):
-    with open(path + ".tmp", "w") as f:
-        f.write(text)
-    os.replace(path + ".tmp", path)
+# ---------------------------------------------------------------------------------------------
+# writing
 
 
-def save_figure(fig, path, dpi=110):
-    fig.savefig(path + ".tmp.png", dpi=dpi)
-    os.replace(path + ".tmp.png", path)
+def csv_text(rows):
+    s = io.StringIO()
+    csv.writer(s, lineterminator="\n").writerows(rows)
+    return s.getvalue()
+
+
+def _tmp(path):
+    root, ext = os.path.splitext(path)
+    return f"{root}.tmp-{os.getpid()}{ext}"
+
+
+class Outputs:
+    """A report's files, all or none: `with Outputs(who) as out: out.text(path, s); out.figure(path, fig)`
+    writes each to a temporary in its directory and renames them all at the end of the block; an
+    exception in the block (a refusal) removes the temporaries. A write that fails is a
+    WriteError (exit 4) naming the file and the OS error."""
+
+    def __init__(self, who):
+        self.who, self.pending = who, []
+        _LIVE.add(self)
+
+    def __enter__(self):
+        return self
+
+    def _write(self, path, write):
+        tmp = _tmp(path)
+        self.pending.append((tmp, path))
+        try:
+            write(tmp)
+        except OSError as e:
+            raise WriteError(f"{self.who}: {path}: cannot write ({e.strerror or e})")
+
+    def text(self, path, text):
+        def write(tmp):
+            with open(tmp, "w") as f:
+                f.write(text)
+        self._write(path, write)
+
+    def figure(self, path, fig, dpi=110):
+        self._write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=os.path.splitext(path)[1][1:] or "png"))
+
+    def __exit__(self, kind, value, tb):
+        if kind is None:
+            try:
+                for tmp, path in self.pending:
+                    os.replace(tmp, path)
+                self.pending = []
+            except OSError as e:
+                self._clean()
+                raise WriteError(f"{self.who}: {path}: cannot write ({e.strerror or e})")
+        self._clean()
+        return False
+
+    def _clean(self):
+        for tmp, _ in self.pending:
+            try:
+                os.remove(tmp)
+            except OSError:
+                pass
+        self.pending = []
+        _LIVE.discard(self)
+
+
+_LIVE = set()  # Outputs whose files are not renamed yet (cli removes their temporaries on a refusal)
+
+
+def write_atomic(path, text, who="report"):
+    with Outputs(who) as out:
+        out.text(path, text)
+
+
+def save_figure(fig, path, dpi=110, who="report"):
+    with Outputs(who) as out:
+        out.figure(path, fig, dpi)

@@ -9,9 +9,10 @@ Reads DIR/l1_<l1>/cells.csv (flowsolver's per-cell samples; cell 1), DIR/l1_<l1>
 and where it occurs, how far the run got) and DIR/s3_di.png (DI against time, and against the
 centre's distance to the narrowest point x - x_throat, one curve per l1).
 A case whose run is missing or unfinished is listed as such and left out of the plots.
+Bad input (a list value that is not a positive number or is given twice, a run directory of
+another spelling beside l1_<l1>, a cells.csv / scene.toml / done that does not hold what is
+expected) exits 2 with one line naming the file and the item, and writes nothing.
 """
-import argparse
-import csv
 import math
 import os
 import sys
@@ -24,8 +25,8 @@ WHO = "s3.py"
 
 
 def read_case(study, l1, past):
-    d = os.path.join(study, f"l1_{fmt(l1)}")
-    case = {"l1": float(l1), "dir": d, "state": runs.state(d), "t": [], "x": [], "DI": [], "version": "",
+    d = runs.case_dir(study, "l1_", l1, WHO, "l1")
+    case = {"l1": float(l1), "dir": d, "state": runs.state(d, WHO), "t": [], "x": [], "DI": [], "version": "",
             "throat": math.nan}
     if case["state"] in ("missing", "unfinished"):
         return case
@@ -49,22 +50,19 @@ def summary(case):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = runs.ArgumentParser(WHO, description=__doc__.split("\n")[0])
     ap.add_argument("--study", required=True)
     ap.add_argument("--l1s", required=True)
-    ap.add_argument("--past", type=float, default=10.0)
+    ap.add_argument("--past", type=runs.nonnegative, default=10.0)
     ap.add_argument("--preset", default="")
     a = ap.parse_args(argv)
-    cases = [read_case(a.study, l1, a.past) for l1 in a.l1s.split()]
+    runs.study_dir(a.study, WHO)
+    cases = [read_case(a.study, l1, a.past) for l1 in runs.number_list(a.l1s, "--l1s (S3_L1S)", WHO)]
 
-    tmp = os.path.join(a.study, "s3.csv.tmp")
-    os.makedirs(a.study, exist_ok=True)
-    with open(tmp, "w", newline="") as out:
-        w = csv.writer(out)
-        w.writerow(["l1_um", "time_ms", "x_um", "x_minus_throat_um", "DI"])
-        for c in cases:
-            for t, x, di in zip(c["t"], c["x"], c["DI"]):
-                w.writerow([fmt(c["l1"]), t, x, x - c["throat"], di])
+    rows = [["l1_um", "time_ms", "x_um", "x_minus_throat_um", "DI"]]
+    for c in cases:
+        for t, x, di in zip(c["t"], c["x"], c["DI"]):
+            rows.append([fmt(c["l1"]), t, x, x - c["throat"], di])
     versions = sorted({c["version"] for c in cases if c["version"]})
     title = f"S3 initial position{' (' + a.preset + ' preset)' if a.preset else ''}"
     lines = [f"# {title}", "",
@@ -76,7 +74,6 @@ def main(argv=None):
         di, t, dx = summary(c)
         last = f"{c['t'][-1]:.4f}, {c['x'][-1] - c['throat']:.2f}" if c["t"] else "-"
         lines.append(f"| {fmt(c['l1'])} | {c['state']} | {di:.4f} | {t:.4f} | {dx:.2f} | {last} |")
-    md = os.path.join(a.study, "s3.md")
 
     import matplotlib
     matplotlib.use("Agg")
@@ -98,12 +95,13 @@ def main(argv=None):
     fig.suptitle(title, fontsize=10)
     fig.text(0.01, 0.01, ", ".join(versions), fontsize=7)
     fig.tight_layout()
-    runs.save_figure(fig, os.path.join(a.study, "s3_di.png"))
-    os.replace(tmp, os.path.join(a.study, "s3.csv"))
-    runs.write_atomic(md, "\n".join(lines) + "\n")
+    with runs.Outputs(WHO) as out:
+        out.figure(os.path.join(a.study, "s3_di.png"), fig)
+        out.text(os.path.join(a.study, "s3.csv"), runs.csv_text(rows))
+        out.text(os.path.join(a.study, "s3.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {a.study}/s3.csv, s3.md, s3_di.png")
 
 
 if __name__ == "__main__":
-    main()
+    runs.cli(main)

@@ -22,9 +22,12 @@ E_b/K_b is MODEL.md's measure (the published form's sum over edges of tan^2 of e
 change from the rest shape); E_B/E_B(0) is the bending energy the membrane forces come from (the
 run's bending form, E_bending_J) over its value at t = 0, the rest shape's. The two can disagree:
 edge-angle changes that cancel in a node's sum cost the discrete Helfrich form nothing.
+
+Bad input (a factor that is not a positive number or is given twice, a run directory of another
+spelling beside kb_<f>, a cells.csv / scene.toml / done / wall_seconds that does not hold what
+is expected, a number option that is not finite) exits 2 with one line naming the file and the
+item, and writes nothing.
 """
-import argparse
-import csv
 import math
 import os
 import sys
@@ -57,8 +60,9 @@ def largest(series, key, t_max=math.inf):
 
 
 def read_flow(study, f, past):
-    d = os.path.join(study, f"kb_{runs.fmt(f)}")
-    case = {"factor": float(f), "dir": d, "state": runs.state(d), "cells": {}, "version": "", "wall": runs.wall_seconds(d)}
+    d = runs.case_dir(study, "kb_", f, WHO, "K_B factor")
+    case = {"factor": float(f), "dir": d, "state": runs.state(d, WHO), "cells": {}, "version": "",
+            "wall": runs.wall_seconds(d, WHO)}
     if case["state"] in ("missing", "unfinished"):
         return case
     sc = runs.scene(d, WHO)
@@ -72,8 +76,8 @@ def read_flow(study, f, past):
 
 
 def read_rest(study, f):
-    d = os.path.join(study, f"rest_kb_{runs.fmt(f)}")
-    rest = {"state": runs.state(d)}
+    d = runs.case_dir(study, "rest_kb_", f, WHO, "K_B factor")
+    rest = {"state": runs.state(d, WHO)}
     if rest["state"] != "finished":
         return rest
     rest["version"], cells = runs.cells(d, WHO, COLUMNS)
@@ -85,15 +89,17 @@ def read_rest(study, f):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = runs.ArgumentParser(WHO, description=__doc__.split("\n")[0])
     ap.add_argument("--study", required=True)
     ap.add_argument("--factors", required=True)
-    ap.add_argument("--past", type=float, default=10.0)
-    ap.add_argument("--rest-time", type=float, default=0.05)
+    ap.add_argument("--past", type=runs.nonnegative, default=10.0)
+    ap.add_argument("--rest-time", type=runs.positive, default=0.05)
     ap.add_argument("--frame-times", default="")
     ap.add_argument("--preset", default="")
     a = ap.parse_args(argv)
-    factors = a.factors.split()
+    runs.study_dir(a.study, WHO)
+    factors = [runs.fmt(f) for f in runs.number_list(a.factors, "--factors (S4_FACTORS)", WHO)]
+    times = runs.times_list(a.frame_times, "--frame-times (S4_FRAME_TIMES)", WHO)
     cases = [read_flow(a.study, f, a.past) for f in factors]
     rests = [read_rest(a.study, f) for f in factors]
     ran = [c for c in cases if c["cells"]]
@@ -176,7 +182,8 @@ def main(argv=None):
     fig.suptitle(title, fontsize=10)
     fig.text(0.01, 0.005, ", ".join(versions), fontsize=6)
     fig.tight_layout()
-    runs.save_figure(fig, os.path.join(a.study, "s4_energy.png"))
+    out = runs.Outputs(WHO)
+    out.figure(os.path.join(a.study, "s4_energy.png"), fig)
 
     fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(14, 3.8))
     have = [c for c in cases if c["cells"]]
@@ -193,11 +200,10 @@ def main(argv=None):
     fig.suptitle(title, fontsize=10)
     fig.text(0.01, 0.01, ", ".join(versions), fontsize=7)
     fig.tight_layout()
-    runs.save_figure(fig, os.path.join(a.study, "s4_vs_kb.png"))
+    out.figure(os.path.join(a.study, "s4_vs_kb.png"), fig)
 
     frames_dir = os.path.join(a.study, "frames")
     outputs = ["s4.csv", "s4_summary.csv", "s4.md", "s4_energy.png", "s4_vs_kb.png"]
-    times = [float(t) for t in a.frame_times.split()]
     if os.path.exists(os.path.join(frames_dir, "frames.csv")) and times:
         import matplotlib.image as mpimg
         fig, axs = plt.subplots(len(factors), len(times), figsize=(4.2 * len(times), 1.5 * len(factors) + 0.5),
@@ -208,7 +214,10 @@ def main(argv=None):
                 ax.axis("off")
                 png = os.path.join(frames_dir, f"kb_{runs.fmt(f)}_{k}.png")
                 if os.path.exists(png):
-                    ax.imshow(mpimg.imread(png))
+                    try:
+                        ax.imshow(mpimg.imread(png))
+                    except (OSError, ValueError, SyntaxError) as e:  # PIL's errors on a file that is not a PNG
+                        raise SystemExit(f"{WHO}: {png}: not a readable PNG frame ({e})")
                 else:
                     ax.text(0.5, 0.5, f"K_B x {runs.fmt(f)}: run ended before {times[k]:g} ms", ha="center",
                             fontsize=7, transform=ax.transAxes)
@@ -216,30 +225,25 @@ def main(argv=None):
                      f"{', '.join(factors)}); colour: membrane energy density", fontsize=9)
         fig.text(0.01, 0.005, ", ".join(versions), fontsize=6)
         fig.tight_layout()
-        runs.save_figure(fig, os.path.join(a.study, "s4_shapes.png"), dpi=100)
+        out.figure(os.path.join(a.study, "s4_shapes.png"), fig, dpi=100)
         outputs.append("s4_shapes.png")
         lines += ["", f"Shapes: s4_shapes.png (rendered by render_cells.py at t = {a.frame_times} ms)."]
     else:
         lines += ["", "Shapes: no rendered frames (pvbatch missing); the VTK shapes are in each kb_<f>/cells.pvd."]
 
-    tmp = os.path.join(a.study, "s4.csv.tmp")
-    with open(tmp, "w", newline="") as out:
-        w = csv.writer(out)
-        w.writerow(["kb_factor", "cell", "time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um", "E_bending_J",
-                    "EB_over_EB0"])
-        for c in cases:
-            for cell, s in sorted(c["cells"].items()):
-                for t, x, di, e, eb, b, r in zip(s["time_ms"], s["x_um"], s["DI"], s["E_total_J"], s["Eb_over_Kb_um"],
-                                                 s["E_bending_J"], s["Eb_ratio"]):
-                    w.writerow([runs.fmt(c["factor"]), cell, t, x, di, e, eb, b, r])
-    os.replace(tmp, os.path.join(a.study, "s4.csv"))
-    with open(os.path.join(a.study, "s4_summary.csv.tmp"), "w", newline="") as out:
-        csv.writer(out).writerows(summary)
-    os.replace(os.path.join(a.study, "s4_summary.csv.tmp"), os.path.join(a.study, "s4_summary.csv"))
-    runs.write_atomic(os.path.join(a.study, "s4.md"), "\n".join(lines) + "\n")
+    rows = [["kb_factor", "cell", "time_ms", "x_um", "DI", "E_total_J", "Eb_over_Kb_um", "E_bending_J", "EB_over_EB0"]]
+    for c in cases:
+        for cell, s in sorted(c["cells"].items()):
+            for t, x, di, e, eb, b, r in zip(s["time_ms"], s["x_um"], s["DI"], s["E_total_J"], s["Eb_over_Kb_um"],
+                                             s["E_bending_J"], s["Eb_ratio"]):
+                rows.append([runs.fmt(c["factor"]), cell, t, x, di, e, eb, b, r])
+    with out:  # every file renamed into place together; none where anything above failed
+        out.text(os.path.join(a.study, "s4.csv"), runs.csv_text(rows))
+        out.text(os.path.join(a.study, "s4_summary.csv"), runs.csv_text(summary))
+        out.text(os.path.join(a.study, "s4.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {', '.join(outputs)} in {a.study}")
 
 
 if __name__ == "__main__":
-    main()
+    runs.cli(main)

@@ -28,7 +28,7 @@ def make_run(study, l1, samples, throat=30.0, done=True, cells=1):
                 f.write(f"{t},2,{x - 4},0,0,{x},0,0,0,{di + 5},1,1,1,0\n")
     if done:
         with open(os.path.join(d, "done"), "w") as f:
-            f.write("done\n")
+            f.write("finished\n")
     return d
 
 

@@ -93,7 +93,7 @@ class Report(unittest.TestCase):
                 f.write("time_ms,cell,x_um\n0,1,2\n")  # an older flowsolver's columns
             with self.assertRaises(SystemExit) as e:
                 s4.main(["--study", study, "--factors", "1"])
-            self.assertIn("kb_1/cells.csv: no column DI", str(e.exception))
+            self.assertIn("kb_1/cells.csv line 1: no column DI", str(e.exception))
 
 
 if __name__ == "__main__":
