@@ -459,7 +459,7 @@ def section(pts, tris, z):
 
 def csv_text(rows):
     s = io.StringIO()
-    csv.writer(s, lineterminator="\n").writerows(rows)
+    csv.writer(s).writerows(rows)  # the csv module's \r\n, as the reports have always been written
     return s.getvalue()
 
 

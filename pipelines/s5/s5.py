@@ -16,9 +16,10 @@ resolved scene.toml; `done` from flow_run.sh) and writes into --out (default: DI
 The rear depth (cells.csv rear_depth_um; README "S5"): the rear point of the cell on its axis
 minus the rearmost point of its rim (the nodes at >= 0.8 of the largest distance from the axis),
 along the flow.
+Bad input (no run at DIR, a cells.csv / scene.toml / done / wall_seconds / cells.pvd / .vtp that
+does not hold what is expected, a number option that is not finite) exits 2 with one line naming
+the file and the item, and writes nothing.
 """
-import argparse
-import csv
 import math
 import os
 import sys
@@ -44,18 +45,20 @@ def shape_word(depth):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = runs.ArgumentParser(WHO, description=__doc__.split("\n")[0])
     ap.add_argument("--run", required=True)
     ap.add_argument("--out", default=None)
-    ap.add_argument("--past", type=float, default=5.0, help="um past the narrow section's end (the stop rule)")
-    ap.add_argument("--frames", type=int, default=6)
+    ap.add_argument("--past", type=runs.nonnegative, default=5.0, help="um past the narrow section's end (the stop rule)")
+    ap.add_argument("--frames", type=runs.positive_int, default=6)
     ap.add_argument("--preset", default="")
     a = ap.parse_args(argv)
     d = a.run
     out = a.out or os.path.dirname(os.path.abspath(d))
-    st = runs.state(d)
+    if not os.path.isdir(d):
+        raise SystemExit(f"{WHO}: {d}: no such run directory")
+    st = runs.state(d, WHO)
     if st == "missing":
-        sys.exit(f"{WHO}: {d}: no run there (no done, no checkpoint)")
+        raise SystemExit(f"{WHO}: {d}: no run there (no done, no checkpoint)")
     sc = runs.scene(d, WHO)
     x_mid = runs.scene_value(sc, "capillary.constriction_x", d, WHO)
     l_narrow = runs.scene_value(sc, "capillary.narrow_length", d, WHO)
@@ -66,7 +69,6 @@ def main(argv=None):
     if st == "finished":
         st = "done" if lead["x_um"][-1] >= x1 + a.past - 0.5 else "stopped at the time cap"
 
-    os.makedirs(out, exist_ok=True)
     rows = [["cell", "time_ms", "x_um", "x_minus_narrow_start_um", "DI", "v_mm_per_s", "rear_depth_um"]]
     for c, s in sorted(cells.items()):
         for t, x, v, di, rd in zip(s["time_ms"], s["x_um"], s["vx_m_per_s"], s["DI"], s["rear_depth_um"]):
@@ -74,7 +76,7 @@ def main(argv=None):
     title = f"S5 narrow capillary{' (' + a.preset + ' preset)' if a.preset else ''}"
     lines = [f"# {title}", "",
              f"{len(cells)} RBCs; a straight narrow section of d_c = {d_c:g} um from x = {x0:g} to {x1:g} um "
-             f"(l = {l_narrow:g} um). Run: {st}; {runs.wall_seconds(d):.0f} s wall. Made by {version or '?'}.", "",
+             f"(l = {l_narrow:g} um). Run: {st}; {runs.wall_seconds(d, WHO):.0f} s wall. Made by {version or '?'}.", "",
              "Rear depth: the cell's rear point on its axis minus the rearmost point of its rim (nodes at >= 0.8 "
              "of the largest distance from the axis), along the flow; > 0: rear concave (parachute), < 0: convex "
              "(bullet).", "",
@@ -92,7 +94,7 @@ def main(argv=None):
 
     frames = runs.cell_frames(d, WHO)
     if not frames:
-        sys.exit(f"{WHO}: {d}/cells.pvd: no shapes")
+        raise SystemExit(f"{WHO}: {d}/cells.pvd: no shapes")
     n = max(1, min(a.frames, len(frames)))
     pick = [frames[round(k * (len(frames) - 1) / max(1, n - 1))] for k in range(n)]
     wall = os.path.join(d, "wall.vtp")
@@ -141,7 +143,13 @@ def main(argv=None):
     fig.suptitle(f"{title}: side views (section through the cells' axis)", fontsize=9)
     fig.text(0.01, 0.005, version, fontsize=6)
     fig.tight_layout()
-    runs.save_figure(fig, os.path.join(out, "s5_frames.png"))
+    if not os.path.isdir(out):
+        try:
+            os.makedirs(out)
+        except OSError as e:
+            raise runs.WriteError(f"{WHO}: {out}: cannot make the output directory ({e.strerror})")
+    outputs = runs.Outputs(WHO)
+    outputs.figure(os.path.join(out, "s5_frames.png"), fig)
 
     fig, axs = plt.subplots(1, 3, figsize=(13, 3.8))
     for c, s in sorted(cells.items()):
@@ -159,16 +167,13 @@ def main(argv=None):
     fig.suptitle(title, fontsize=10)
     fig.text(0.01, 0.01, version, fontsize=7)
     fig.tight_layout()
-    runs.save_figure(fig, os.path.join(out, "s5_series.png"))
-
-    tmp = os.path.join(out, "s5.csv.tmp")
-    with open(tmp, "w", newline="") as f:
-        csv.writer(f).writerows(rows)
-    os.replace(tmp, os.path.join(out, "s5.csv"))
-    runs.write_atomic(os.path.join(out, "s5.md"), "\n".join(lines) + "\n")
+    with outputs:  # every file renamed into place together; none where anything above failed
+        outputs.figure(os.path.join(out, "s5_series.png"), fig)
+        outputs.text(os.path.join(out, "s5.csv"), runs.csv_text(rows))
+        outputs.text(os.path.join(out, "s5.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {out}/s5.csv, s5.md, s5_series.png, s5_frames.png")
 
 
 if __name__ == "__main__":
-    main()
+    runs.cli(main)

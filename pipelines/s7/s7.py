@@ -14,14 +14,24 @@ of the human red blood cell with optical tweezers", Mech. Chem. Biosyst. 1(3):16
 axial and transverse diameters of healthy cells against the stretching force (their figure of
 the force-extension data), as digitised for HemoCell's stretchCell validation
 (UvaCsl/HemoCell, examples/stretchCell/validation/reference-bounds.dat), rounded to 0.1 um.
+
+Bad input (a factor that is not a positive number or is given twice, a directory of another
+spelling beside ks_<f>, a stretch.csv that is missing, is not the stretch tool's table, lacks a
+column, has a row with too few fields or a value that is not finite, fewer than two rows or
+forces that do not increase) exits 2 with one line naming the file and the item, and writes
+nothing.
 """
-import argparse
-import csv
 import math
 import os
 import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py, canon.py
+import runs  # noqa: E402
+
+WHO = "s7.py"
+NUMERIC = ["force_pN", "axial_um", "transverse_um", "A_over_A0", "V_over_V0", "max_residual_pN"]
 
 # force (pN), mean axial (um), mean transverse (um): Mills et al. 2004 (see above)
 MILLS_2004 = [
@@ -35,26 +45,40 @@ MU_MEASURED = (5.3, 4.0, 10.0)
 
 
 def read_case(path):
-    with open(path) as f:
-        header = f.readline().strip()
-        if not header.startswith("# stretch"):
-            sys.exit(f"s7.py: {path}: not a stretch table (first line: {header[:60]!r})")
-        rows = list(csv.DictReader(f))
-    if not rows:
-        sys.exit(f"s7.py: {path}: no rows")
-    meta = {}
-    for part in header.split(";"):
+    """(meta, header, rows) of a stretch table; every number of NUMERIC finite, at least two rows,
+    the forces increasing; meta: the shear modulus mu (N/m; NaN where the first line has none) and
+    the version."""
+    comments, header, rows, _ = runs.table(path, WHO, NUMERIC, "stretch table")
+    first = comments[0] if comments else ""
+    if not first.startswith("# stretch"):
+        raise SystemExit(f"{WHO}: {path} line 1: expected the stretch tool's first line '# stretch ...', got "
+                         f"{first[:60]!r}")
+    if len(rows) < 2:
+        raise SystemExit(f"{WHO}: {path}: {len(rows)} row(s), expected at least two (the first step's slope)")
+    for prev, r in zip(rows, rows[1:]):
+        if not float(r["force_pN"]) > float(prev["force_pN"]):
+            raise SystemExit(f"{WHO}: {path} line {r['#line']}: column force_pN: {r['force_pN']} after "
+                             f"{prev['force_pN']}: expected increasing forces")
+    meta = {"mu": math.nan}
+    for part in first.split(";"):
         part = part.strip()
         if part.startswith("lattice shear modulus mu ="):
-            meta["mu"] = float(part.split("=")[1].split()[0])
+            try:
+                mu = float(part.split("=")[1].split()[0])
+            except (ValueError, IndexError):
+                mu = math.nan
+            if not (math.isfinite(mu) and mu > 0):
+                raise SystemExit(f"{WHO}: {path} line 1: lattice shear modulus mu: expected a positive number (N/m), "
+                                 f"got '{part}'")
+            meta["mu"] = mu
         elif part.startswith("rbcflow"):
             meta["version"] = part
-    return meta, rows
+    return meta, header, rows
 
 
 def rest_shape_kind(study, f):
     """'biconcave' or 'not biconcave' as shapegen judged the case's rest shape (its log)."""
-    log = os.path.join(study, f"ks_{f}", "shapegen.log")
+    log = os.path.join(study, f"ks_{f}", "shapegen.log")  # f canonical (runs.fmt)
     try:
         text = open(log).read()
     except OSError:
@@ -80,26 +104,26 @@ def distance_to_measured(rows):
     return math.sqrt(np.mean(np.square(d))) if d else float("nan"), len(d) // 2
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def main(argv=None):
+    ap = runs.ArgumentParser(WHO, description=__doc__.split("\n")[0])
     ap.add_argument("--study", required=True)
     ap.add_argument("--factors", required=True)
     ap.add_argument("--preset", default="")
-    a = ap.parse_args()
-    factors = a.factors.split()
+    a = ap.parse_args(argv)
+    runs.study_dir(a.study, WHO)
+    factors = [runs.fmt(f) for f in runs.number_list(a.factors, "--factors (S7_KS_FACTORS)", WHO)]
     cases = {}
     for f in factors:
-        cases[f] = read_case(os.path.join(a.study, f"ks_{f}", "stretch.csv"))
+        d = runs.case_dir(a.study, "ks_", f, WHO, "K_S factor")
+        cases[f] = read_case(os.path.join(d, "stretch.csv"))
 
-    with open(os.path.join(a.study, "s7.csv.tmp"), "w", newline="") as out:
-        w = None
-        for f, (meta, rows) in cases.items():
-            for r in rows:
-                if w is None:
-                    w = csv.DictWriter(out, ["ks_factor"] + list(r.keys()))
-                    w.writeheader()
-                w.writerow({"ks_factor": f, **r})
-    os.replace(os.path.join(a.study, "s7.csv.tmp"), os.path.join(a.study, "s7.csv"))
+    table = [["ks_factor"] + next(iter(cases.values()))[1]]
+    for f, (meta, header, rows) in cases.items():
+        if ["ks_factor"] + header != table[0]:
+            raise SystemExit(f"{WHO}: {os.path.join(a.study, 'ks_' + f, 'stretch.csv')}: columns {','.join(header)}, "
+                             f"expected those of ks_{factors[0]}/stretch.csv ({','.join(table[0][1:])})")
+        table += [[f] + [r[c] for c in header] for r in rows]
+    cases = {f: (meta, rows) for f, (meta, _, rows) in cases.items()}
 
     versions = sorted({m.get("version", "?") for m, _ in cases.values()})
     lines = [f"# S7 stretching{' (' + a.preset + ' preset)' if a.preset else ''}: force-extension per K_S factor", "",
@@ -124,8 +148,6 @@ def main():
               "No factor overlaps the measured force range.", "",
               "Rows whose residual force exceeds 0.01 pN (the minimiser did not reach equilibrium) are left out of "
               "the distance and drawn hollow."]
-    with open(os.path.join(a.study, "s7.md.tmp"), "w") as out:
-        out.write("\n".join(lines) + "\n")
 
     import matplotlib
     matplotlib.use("Agg")
@@ -152,13 +174,13 @@ def main():
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    png = os.path.join(a.study, "s7_diameters.png")
-    fig.savefig(png + ".tmp.png", dpi=110)
-    os.replace(png + ".tmp.png", png)
-    os.replace(os.path.join(a.study, "s7.md.tmp"), os.path.join(a.study, "s7.md"))
+    with runs.Outputs(WHO) as out:  # every file renamed into place together
+        out.figure(os.path.join(a.study, "s7_diameters.png"), fig)
+        out.text(os.path.join(a.study, "s7.csv"), runs.csv_text(table))
+        out.text(os.path.join(a.study, "s7.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {a.study}/s7.csv, s7.md, s7_diameters.png")
 
 
 if __name__ == "__main__":
-    main()
+    runs.cli(main)
