@@ -8,33 +8,53 @@ the shear stress and shear rate). Writes OUT_PREFIX.csv, OUT_PREFIX.md and OUT_P
 per shear stress the final strain, the DI at the end, and the mean / min / max of the DI over
 the last unit of strain. A run counts as steady when the DI over that last unit of strain
 varies by less than STEADY_RANGE of its mean (a tumbling cell never is).
+
+Bad input exits 2 with one line naming the file and the item, and writes nothing: a wrong
+argument count; a RUN_DIR that is missing, named twice or unstable (its `done`); a
+cells.h5 that is missing, not HDF5 or truncated, lacks an attribute or a dataset, holds a value
+that is not finite or columns of unequal length, or has no samples of cell 1; two runs at one
+shear stress. An output that cannot be written exits 4.
 """
+import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))  # runs.py
+import runs  # noqa: E402
+
+WHO = "s1_summary.py"
 STEADY_RANGE = 0.02  # (max - min) / mean of DI over the last strain unit
 
 
 def load(run_dir):
-    with h5py.File(f"{run_dir}/cells.h5", "r") as f:
+    if not os.path.isdir(run_dir):
+        raise SystemExit(f"{WHO}: {run_dir}: no such run directory")
+    if runs.state(run_dir, WHO) == "unstable":  # flow_run.sh's `done`; a plain flowsolver directory has none
+        raise SystemExit(f"{WHO}: {run_dir}/done: the run went unstable: expected a finished run")
+    path = os.path.join(run_dir, "cells.h5")
+    with runs.h5_file(path, WHO) as f:
         if "shear_rate_per_s" not in f.attrs:
-            sys.exit(f"{run_dir}/cells.h5: no shear_rate_per_s attribute: not a shear-channel run")
-        rate = float(f.attrs["shear_rate_per_s"])
-        tau = float(f.attrs["shear_stress_Pa"])
-        version = f.attrs["version"]
-        version = version.decode() if isinstance(version, bytes) else str(version)
-        t = f["cells/time"][...]
-        di = f["cells/DI"][...]
-        cell = f["cells/cell"][...]
+            raise SystemExit(f"{WHO}: {path}: no attribute shear_rate_per_s: not a shear-channel run")
+        rate = runs.h5_number(f, "shear_rate_per_s", path, WHO)
+        tau = runs.h5_number(f, "shear_stress_Pa", path, WHO)
+        version = runs.h5_text(f, "version", path, WHO)
+        t = runs.h5_dataset(f, "cells/time", path, WHO)
+        di = runs.h5_dataset(f, "cells/DI", path, WHO, t.size)
+        cell = runs.h5_dataset(f, "cells/cell", path, WHO, t.size)
     sel = cell == 1
+    if not sel.any():
+        raise SystemExit(f"{WHO}: {path}: dataset cells/cell: no samples of cell 1")
+    if np.any(np.diff(t[sel]) <= 0):
+        raise SystemExit(f"{WHO}: {path}: dataset cells/time: cell 1's times do not increase")
+    if np.any(di[sel] <= 0):
+        raise SystemExit(f"{WHO}: {path}: dataset cells/DI: values <= 0, expected a positive extent ratio")
     strain = abs(rate) * t[sel] * 1e-3  # t in ms
-    return dict(dir=run_dir, tau=tau, rate=rate, strain=strain, DI=di[sel], version=version)
+    return dict(dir=run_dir, path=path, tau=tau, rate=rate, strain=strain, DI=di[sel], version=version)
 
 
 def summarise(r):
@@ -45,30 +65,43 @@ def summarise(r):
                 DI_min=lo, DI_max=hi, steady=(hi - lo) / mean < STEADY_RANGE and s[-1] >= 1.0)
 
 
-def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    prefix, dirs = sys.argv[1], sys.argv[2:]
-    runs = sorted((load(d) for d in dirs), key=lambda r: r["tau"])
-    rows = [summarise(r) for r in runs]
-    versions = sorted({r["version"] for r in runs})
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) < 2:
+        raise SystemExit(f"{WHO}: expected OUT_PREFIX RUN_DIR [RUN_DIR ...], got {len(argv)} argument(s) "
+                         "(usage: s1_summary.py OUT_PREFIX RUN_DIR [RUN_DIR ...])")
+    prefix, dirs = argv[0], argv[1:]
+    seen = {}
+    for d in dirs:
+        key = os.path.realpath(d)
+        if key in seen:
+            raise SystemExit(f"{WHO}: {d}: the run directory {seen[key]} again: each run once")
+        seen[key] = d
+    runs_ = [load(d) for d in dirs]
+    by_tau = {}
+    for r in runs_:
+        key = runs.fmt(r["tau"])
+        if key in by_tau:
+            raise SystemExit(f"{WHO}: {r['path']}: shear_stress_Pa {key}, as {by_tau[key]['path']}: two runs at one "
+                             "shear stress; give one")
+        by_tau[key] = r
+    runs_ = sorted(runs_, key=lambda r: r["tau"])
+    rows = [summarise(r) for r in runs_]
+    versions = sorted({r["version"] for r in runs_})
     cols = ["tau", "rate", "strain_end", "DI_start", "DI_end", "DI_mean", "DI_min", "DI_max", "steady"]
     head = ["tau_Pa", "shear_rate_per_s", "strain_end", "DI_start", "DI_end", "DI_mean_last_strain",
             "DI_min_last_strain", "DI_max_last_strain", "steady"]
-    with open(f"{prefix}.csv", "w") as f:
-        f.write(f"# S1 DI against shear stress; made by {', '.join(versions)} from {' '.join(dirs)}\n")
-        f.write(f"# DI = extent along flow (x) / extent along the velocity gradient (y); steady: range over the "
-                f"last strain unit < {STEADY_RANGE:.0%} of its mean\n")
-        f.write(",".join(head) + "\n")
-        for r in rows:
-            f.write(",".join(("yes" if r[c] else "no") if c == "steady" else f"{r[c]:.6g}" for c in cols) + "\n")
-    with open(f"{prefix}.md", "w") as f:
-        f.write(f"S1: DI of one RBC in shear flow ({', '.join(versions)})\n\n")
-        f.write("| tau (Pa) | shear rate (1/s) | strain | DI start | DI end | DI mean, last strain unit | range | steady |\n")
-        f.write("|---|---|---|---|---|---|---|---|\n")
-        for r in rows:
-            f.write(f"| {r['tau']:g} | {r['rate']:.4g} | {r['strain_end']:.2f} | {r['DI_start']:.3f} | {r['DI_end']:.3f} "
-                    f"| {r['DI_mean']:.3f} | {r['DI_min']:.3f}-{r['DI_max']:.3f} | {'yes' if r['steady'] else 'no'} |\n")
+    csv_lines = [f"# S1 DI against shear stress; made by {', '.join(versions)} from {' '.join(dirs)}",
+                 f"# DI = extent along flow (x) / extent along the velocity gradient (y); steady: range over the "
+                 f"last strain unit < {STEADY_RANGE:.0%} of its mean", ",".join(head)]
+    for r in rows:
+        csv_lines.append(",".join(("yes" if r[c] else "no") if c == "steady" else f"{r[c]:.6g}" for c in cols))
+    md = [f"S1: DI of one RBC in shear flow ({', '.join(versions)})", "",
+          "| tau (Pa) | shear rate (1/s) | strain | DI start | DI end | DI mean, last strain unit | range | steady |",
+          "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r['tau']:g} | {r['rate']:.4g} | {r['strain_end']:.2f} | {r['DI_start']:.3f} | {r['DI_end']:.3f} "
+                  f"| {r['DI_mean']:.3f} | {r['DI_min']:.3f}-{r['DI_max']:.3f} | {'yes' if r['steady'] else 'no'} |")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     tau = np.array([r["tau"] for r in rows])
     mean = np.array([r["DI_mean"] for r in rows])
@@ -79,16 +112,19 @@ def main():
     ax[0].set_ylabel("DI (extent x / extent y)")
     ax[0].set_title("S1: DI against shear stress")
     ax[0].legend(fontsize=8)
-    for r in runs:
+    for r in runs_:
         ax[1].plot(r["strain"], r["DI"], label=f"tau = {r['tau']:g} Pa")
     ax[1].set_xlabel("strain (shear rate x time)")
     ax[1].set_ylabel("DI")
     ax[1].set_title("DI against strain")
     ax[1].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(f"{prefix}.png", dpi=120)
-    print(open(f"{prefix}.md").read())
+    with runs.Outputs(WHO) as out:  # every file renamed into place together
+        out.figure(f"{prefix}.png", fig, dpi=120)
+        out.text(f"{prefix}.csv", "\n".join(csv_lines) + "\n")
+        out.text(f"{prefix}.md", "\n".join(md) + "\n")
+    print("\n".join(md) + "\n")
 
 
 if __name__ == "__main__":
-    main()
+    runs.cli(main)
