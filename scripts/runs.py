@@ -212,7 +212,7 @@ def scene_value(sc, key, path, who):
 def table(path, who, numeric, what="table"):
     """(comment lines, header, rows, numbers) of a CSV whose '#' comment lines come before its
     header: rows as dicts of the fields (strings), numbers as {column: [float]} for the columns in
-    `numeric`, each a finite number; every row has the header's number of fields. Each row's
+    `numeric` (None: every column), each a finite number; every row has the header's number of fields. Each row's
     line number is in rows[k]["#line"]. SystemExit naming the file, the line and the column."""
     try:
         with open(path, newline="") as f:
@@ -222,7 +222,7 @@ def table(path, who, numeric, what="table"):
     except (OSError, UnicodeDecodeError) as e:
         raise SystemExit(f"{who}: {path}: cannot read the {what} ({e})")
     comments, header, rows = [], None, []
-    numbers = {c: [] for c in numeric}
+    numbers = {c: [] for c in numeric or []}
     for n, line in enumerate(lines, start=1):
         if header is None and line.startswith("#"):
             comments.append(line)
@@ -235,6 +235,9 @@ def table(path, who, numeric, what="table"):
             raise SystemExit(f"{who}: {path} line {n}: not a CSV line ({e})")
         if header is None:
             header = fields
+            if numeric is None:
+                numeric = list(header)
+                numbers = {c: [] for c in numeric}
             missing = [c for c in numeric if c not in header]
             if missing:
                 raise SystemExit(f"{who}: {path} line {n}: no column {', '.join(missing)} in the header "
@@ -255,7 +258,8 @@ def table(path, who, numeric, what="table"):
         row["#line"] = n
         rows.append(row)
     if header is None:
-        raise SystemExit(f"{who}: {path}: empty: expected a header line with the columns {', '.join(numeric)}")
+        raise SystemExit(f"{who}: {path}: empty: expected a header line"
+                         + (f" with the columns {', '.join(numeric)}" if numeric else ""))
     return comments, header, rows, numbers
 
 
@@ -496,7 +500,11 @@ class Outputs:
         self._write(path, write)
 
     def figure(self, path, fig, dpi=110):
-        self._write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=os.path.splitext(path)[1][1:] or "png"))
+        kind = os.path.splitext(path)[1][1:].lower() or "png"
+        if kind not in fig.canvas.get_supported_filetypes():
+            raise SystemExit(f"{self.who}: {path}: not a figure format matplotlib writes (.{kind}); expected .png, .pdf "
+                             "or .svg")
+        self._write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=kind))
 
     def __exit__(self, kind, value, tb):
         if kind is None:
