@@ -248,17 +248,42 @@ bool Scene::escaped(double x, double y, double z) const {
   return !query->inside(x, y, z) && query->distance(x, y, z) > 0.5 * sph.dp;
 }
 
-Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log,
-                  double seeded_dp) {
-  using namespace units;
-  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0.05, 0, nullptr};
-  check_lengths(cfg);
-  const double dp = cfg.real("sph.dp");
-  const double h = cfg.real("sph.h_factor") * dp;
-  const int layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
-  const double rho_pl = cfg.real("fluid.plasma_density") * kg_per_m3;
-  const auto min_across = cfg.integer("sph.min_particles_across");
-  auto refuse_dp = [&](double dmin, const std::string& where) {
+// ---- build_scene: one function per section of the scene file ----
+// Each takes what the sections before it made (the Scene so far, the seeded lattice) and reads
+// its own keys; build_scene calls them in the order below, which is also the order of the log
+// lines and of the refusals: the cells' file (for the run's size), the geometry (with the
+// seeding), the SPH parameters, the fluids, the drive, the sound speed (the time step's), the
+// run's length and outputs, the cells, the channel's initial shear.
+namespace {
+
+// What the sections share: the configuration, the seeding's spacing and wall layers, the run's
+// memory limit and the cells' membrane file (read first: the run's size counts its nodes).
+struct SceneBuild {
+  const config::Config& cfg;
+  bool seed;
+  std::ostream& log;
+  double dp = 0, h = 0;
+  int layers = 0;
+  double rho_pl = 0;  // plasma rest density (internal units): the fluid and the walls are seeded at it
+  double limit = 0;   // run.max_memory in bytes
+  std::optional<MembraneFileData> membrane;  // cells.layout != none
+  double cells = 0;                          // their count (for the run's size)
+  double end_time = 0;                       // run.end_time for the run's size (0 with run.end_strain)
+
+  SceneBuild(const config::Config& c, bool s, std::ostream& l) : cfg(c), seed(s), log(l) {
+    using namespace units;
+    dp = cfg.real("sph.dp");
+    h = cfg.real("sph.h_factor") * dp;
+    layers = static_cast<int>(std::ceil(2.0 * h / dp - 1e-9));
+    rho_pl = cfg.real("fluid.plasma_density") * kg_per_m3;
+    limit = memory_limit_bytes(cfg.real("run.max_memory"));
+    end_time = cfg.real("run.end_strain") > 0 ? 0.0 : cfg.real("run.end_time") * ms;  // strain: run_section
+  }
+  double wall() const { return 2.0 * layers * dp; }  // the wall layers on both sides
+
+  // sph.min_particles_across: refuses a dp that puts fewer particles across `dmin` (um).
+  void refuse_dp(double dmin, const std::string& where) const {
+    const auto min_across = cfg.integer("sph.min_particles_across");
     if (dmin / dp < static_cast<double>(min_across)) {
       std::ostringstream s;
       s << "key 'sph.dp': " << dp << " um puts " << dmin / dp << " particles across the " << where << " ("
@@ -267,26 +292,10 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
            "at least two particles per radius";
       throw config::ConfigError(s.str());
     }
-  };
-  double max_radius = 0;
-  Seeded seeded;
-  // the run's size from the scene, before gmsh or the seeding (lx, ly, lz: the bounding box)
-  const double limit = memory_limit_bytes(cfg.real("run.max_memory"));
-  // the cells' membrane file first (small, its sizes checked on reading): the run's size counts
-  // their nodes, before a placement or a particle is made (a train of 1e7 cells allocated 24 GB)
-  std::optional<MembraneFileData> membrane;
-  double cells = 0;
-  if (const std::string layout = cfg.string("cells.layout"); layout != "none") {
-    const std::string mf = cfg.string("cells.membrane_file");
-    if (mf.empty()) throw config::ConfigError("key 'cells.membrane_file': required when cells.layout = \"" + layout + "\"");
-    const std::string& centers = cfg.string("cells.centers");
-    cells = layout == "single"  ? 1.0
-            : layout == "train" ? static_cast<double>(cfg.integer("cells.count"))
-                                : static_cast<double>(std::count(centers.begin(), centers.end(), ';') + 1);
-    membrane = read_membrane_file(mf);
   }
-  const double end_time = cfg.real("run.end_strain") > 0 ? 0.0 : cfg.real("run.end_time") * ms;  // strain: below
-  auto check_size = [&](double lx, double ly, double lz, double mesh_area, double mesh_size, const std::string& keys) {
+  // The run's size from the geometry's bounding box (lx, ly, lz) and wall mesh, before gmsh or
+  // the seeding, against run.max_memory; then with the cells' nodes and time-series rows.
+  void check_size(double lx, double ly, double lz, double mesh_area, double mesh_size, const std::string& keys) const {
     RunSize rs =
         estimate_run_size(lx, ly, lz, dp, cfg.real("sph.h_factor"), cfg.real("sph.skin"), mesh_area, mesh_size);
     check_run_size(rs, limit, keys + ", sph.dp, sph.h_factor");
@@ -297,71 +306,128 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
                                     " nodes each)", "fewer cells");
     }
     log << describe(rs, limit) << "\n";
-  };
-  const double wall = 2.0 * layers * dp;
-  if (sc.type == "capillary") {
-    CapillaryParams cp{cfg.real("capillary.length"), cfg.real("capillary.inlet_diameter"),
-                       cfg.real("capillary.outlet_diameter"), cfg.real("capillary.constriction_diameter"),
-                       cfg.real("capillary.corner_radius"), cfg.real("capillary.narrow_length"),
-                       cfg.real("capillary.constriction_x")};
-    sc.profile.emplace(cp);  // throws std::invalid_argument for impossible geometry
-    refuse_dp(cp.d_c, "narrowest section");
-    const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : dp;
-    const double dmax = std::max(cp.d_in, cp.d_out);
-    check_size(cp.length, dmax + wall, dmax + wall, std::numbers::pi * dmax * cp.length, ms,
-               "capillary.length, capillary.inlet_diameter, capillary.outlet_diameter, capillary.mesh_size");
-    sc.surface = build_capillary_surface(*sc.profile, ms);
-    log << "capillary: L " << cp.length << " um, d_i " << cp.d_in << ", d_o " << cp.d_out << ", d_c " << cp.d_c
-        << ", R " << cp.corner_radius << ", l " << cp.narrow_length << ", narrowest at x = " << cp.constriction_x
-        << " um; transitions " << sc.profile->transition_in_length() << " / " << sc.profile->transition_out_length()
-        << " um; gmsh surface " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size() << " triangles\n";
-    sc.query = std::make_unique<SurfaceQuery>(sc.surface);
-    sc.flow_length = cp.length;
-    sc.section_x = cp.constriction_x;
-    max_radius = sc.profile->max_radius();
-    if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, true, rho_pl, rho_pl);
-    else seeded.box = surface_lattice(sc.surface, dp, layers, true).box;  // a resume: the run's box, not seeded
-  } else if (sc.type == "channel") {
-    double v = cfg.real("channel.plate_velocity");
-    const double tau = cfg.real("channel.shear_stress");
-    if (tau != 0) {
-      if (v != 0)
-        throw config::ConfigError("keys 'channel.shear_stress' and 'channel.plate_velocity': set one of them, not both");
-      // tau = 2 v mu / H  ->  v = tau H / (2 mu); internal units: m/s = um/us
-      v = tau * Pa * cfg.real("channel.height") / (2.0 * cfg.real("fluid.plasma_viscosity") * Pa_s);
-      log << "channel: shear stress " << tau << " Pa -> plate speed " << v << " m/s, shear rate "
-          << 2.0 * v / cfg.real("channel.height") * 1e6 << " 1/s\n";
-    }
-    sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"), v};
-    refuse_dp(sc.channel->height, "channel height");
-    check_size(sc.channel->length, sc.channel->height + wall, sc.channel->width, 0, 0,
-               "channel.length, channel.height, channel.width");
-    sc.flow_length = sc.channel->length;
-    sc.section_x = 0.5 * sc.channel->length;
-    max_radius = 0.5 * sc.channel->height;
-    seeded = seed_channel(*sc.channel, dp, layers, rho_pl, rho_pl);
-    sc.flow_length = seeded.box.length(0);
-    if (!seed) seeded.particles = sph::ParticleSet{};
-  } else {
-    const std::string file = cfg.string("surface.file");
-    if (file.empty()) throw config::ConfigError("key 'surface.file': required when geometry.type = \"surface\"");
-    const bool periodic = cfg.boolean("surface.periodic_x");
-    sc.surface = load_surface(file, periodic);
-    sc.query = std::make_unique<SurfaceQuery>(sc.surface);
-    const Eigen::Vector3d lo = sc.surface.x.rowwise().minCoeff(), hi = sc.surface.x.rowwise().maxCoeff();
-    check_size(hi(0) - lo(0) + wall, hi(1) - lo(1) + wall, hi(2) - lo(2) + wall, 0, 0, "surface.file's extent");
-    sc.flow_length = hi(0) - lo(0);
-    sc.section_x = cfg.real("surface.section_x") >= 0 ? cfg.real("surface.section_x") : 0.5 * (lo(0) + hi(0));
-    max_radius = 0.5 * std::max(hi(1) - lo(1), hi(2) - lo(2));
-    log << "surface: " << file << ", " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size()
-        << " triangles, periodic_x " << (periodic ? "yes" : "no") << "\n";
-    if (seed) seeded = seed_surface(sc.surface, *sc.query, dp, layers, periodic, rho_pl, rho_pl);
-    else seeded.box = surface_lattice(sc.surface, dp, layers, periodic).box;  // a resume: the run's box, not seeded
   }
+};
 
-  // SPH parameters
+// The geometry section's result besides the Scene's fields: the seeded lattice (only its box
+// on a resume) and the widest radius (the sound speed's velocity estimate).
+struct Geometry {
+  Seeded seeded;
+  double max_radius = 0;
+};
+
+// [cells] layout and membrane_file, read before anything is sized: the file is small and its
+// sizes are checked on reading; the run's size counts the cells' nodes before a placement or a
+// particle is made (a train of 1e7 cells allocated 24 GB).
+void cells_file_section(SceneBuild& b) {
+  const auto& cfg = b.cfg;
+  const std::string layout = cfg.string("cells.layout");
+  if (layout == "none") return;
+  const std::string mf = cfg.string("cells.membrane_file");
+  if (mf.empty()) throw config::ConfigError("key 'cells.membrane_file': required when cells.layout = \"" + layout + "\"");
+  const std::string& centers = cfg.string("cells.centers");
+  b.cells = layout == "single"  ? 1.0
+            : layout == "train" ? static_cast<double>(cfg.integer("cells.count"))
+                                : static_cast<double>(std::count(centers.begin(), centers.end(), ';') + 1);
+  b.membrane = read_membrane_file(mf);
+}
+
+// [capillary]: the stenosed tube (gmsh surface, CGAL queries), periodic along x.
+Geometry capillary_section(const SceneBuild& b, Scene& sc) {
+  const auto& cfg = b.cfg;
+  auto& log = b.log;
+  Geometry g;
+  CapillaryParams cp{cfg.real("capillary.length"), cfg.real("capillary.inlet_diameter"),
+                     cfg.real("capillary.outlet_diameter"), cfg.real("capillary.constriction_diameter"),
+                     cfg.real("capillary.corner_radius"), cfg.real("capillary.narrow_length"),
+                     cfg.real("capillary.constriction_x")};
+  sc.profile.emplace(cp);  // throws std::invalid_argument for impossible geometry
+  b.refuse_dp(cp.d_c, "narrowest section");
+  const double ms = cfg.real("capillary.mesh_size") > 0 ? cfg.real("capillary.mesh_size") : b.dp;
+  const double dmax = std::max(cp.d_in, cp.d_out);
+  b.check_size(cp.length, dmax + b.wall(), dmax + b.wall(), std::numbers::pi * dmax * cp.length, ms,
+               "capillary.length, capillary.inlet_diameter, capillary.outlet_diameter, capillary.mesh_size");
+  sc.surface = build_capillary_surface(*sc.profile, ms);
+  log << "capillary: L " << cp.length << " um, d_i " << cp.d_in << ", d_o " << cp.d_out << ", d_c " << cp.d_c
+      << ", R " << cp.corner_radius << ", l " << cp.narrow_length << ", narrowest at x = " << cp.constriction_x
+      << " um; transitions " << sc.profile->transition_in_length() << " / " << sc.profile->transition_out_length()
+      << " um; gmsh surface " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size() << " triangles\n";
+  sc.query = std::make_unique<SurfaceQuery>(sc.surface);
+  sc.flow_length = cp.length;
+  sc.section_x = cp.constriction_x;
+  g.max_radius = sc.profile->max_radius();
+  if (b.seed) g.seeded = seed_surface(sc.surface, *sc.query, b.dp, b.layers, true, b.rho_pl, b.rho_pl);
+  else g.seeded.box = surface_lattice(sc.surface, b.dp, b.layers, true).box;  // a resume: the run's box, not seeded
+  return g;
+}
+
+// [channel]: the shear channel between two plates, periodic along x and z; the plate speed
+// from channel.plate_velocity or channel.shear_stress (channel.initial_shear: shear_start).
+Geometry channel_section(const SceneBuild& b, Scene& sc) {
+  using namespace units;
+  const auto& cfg = b.cfg;
+  auto& log = b.log;
+  Geometry g;
+  double v = cfg.real("channel.plate_velocity");
+  const double tau = cfg.real("channel.shear_stress");
+  if (tau != 0) {
+    if (v != 0)
+      throw config::ConfigError("keys 'channel.shear_stress' and 'channel.plate_velocity': set one of them, not both");
+    // tau = 2 v mu / H  ->  v = tau H / (2 mu); internal units: m/s = um/us
+    v = tau * Pa * cfg.real("channel.height") / (2.0 * cfg.real("fluid.plasma_viscosity") * Pa_s);
+    log << "channel: shear stress " << tau << " Pa -> plate speed " << v << " m/s, shear rate "
+        << 2.0 * v / cfg.real("channel.height") * 1e6 << " 1/s\n";
+  }
+  sc.channel = ChannelParams{cfg.real("channel.length"), cfg.real("channel.height"), cfg.real("channel.width"), v};
+  b.refuse_dp(sc.channel->height, "channel height");
+  b.check_size(sc.channel->length, sc.channel->height + b.wall(), sc.channel->width, 0, 0,
+               "channel.length, channel.height, channel.width");
+  sc.section_x = 0.5 * sc.channel->length;
+  g.max_radius = 0.5 * sc.channel->height;
+  g.seeded = seed_channel(*sc.channel, b.dp, b.layers, b.rho_pl, b.rho_pl);  // cheap: seeded on a resume too, for the box
+  sc.flow_length = g.seeded.box.length(0);
+  if (!b.seed) g.seeded.particles = sph::ParticleSet{};
+  return g;
+}
+
+// [surface]: a closed wall surface from a file (STL or gmsh .msh), periodic along x or not.
+Geometry surface_section(const SceneBuild& b, Scene& sc) {
+  const auto& cfg = b.cfg;
+  auto& log = b.log;
+  Geometry g;
+  const std::string file = cfg.string("surface.file");
+  if (file.empty()) throw config::ConfigError("key 'surface.file': required when geometry.type = \"surface\"");
+  const bool periodic = cfg.boolean("surface.periodic_x");
+  sc.surface = load_surface(file, periodic);
+  sc.query = std::make_unique<SurfaceQuery>(sc.surface);
+  const Eigen::Vector3d lo = sc.surface.x.rowwise().minCoeff(), hi = sc.surface.x.rowwise().maxCoeff();
+  b.check_size(hi(0) - lo(0) + b.wall(), hi(1) - lo(1) + b.wall(), hi(2) - lo(2) + b.wall(), 0, 0,
+               "surface.file's extent");
+  sc.flow_length = hi(0) - lo(0);
+  sc.section_x = cfg.real("surface.section_x") >= 0 ? cfg.real("surface.section_x") : 0.5 * (lo(0) + hi(0));
+  g.max_radius = 0.5 * std::max(hi(1) - lo(1), hi(2) - lo(2));
+  log << "surface: " << file << ", " << sc.surface.x.cols() << " nodes, " << sc.surface.triangles.size()
+      << " triangles, periodic_x " << (periodic ? "yes" : "no") << "\n";
+  if (b.seed) g.seeded = seed_surface(sc.surface, *sc.query, b.dp, b.layers, periodic, b.rho_pl, b.rho_pl);
+  else g.seeded.box = surface_lattice(sc.surface, b.dp, b.layers, periodic).box;  // a resume: the run's box, not seeded
+  return g;
+}
+
+// [geometry] type: one of the three above.
+Geometry geometry_section(const SceneBuild& b, Scene& sc) {
+  if (sc.type == "capillary") return capillary_section(b, sc);
+  if (sc.type == "channel") return channel_section(b, sc);
+  return surface_section(b, sc);
+}
+
+// [sph] but the sound speed and the wall penalty (sound_speed_section): the spacing the seeding
+// used (or a resumed run's, `seeded_dp`), the kernel, the step's numbers, the pair loop's
+// precision, the density diffusion and the viscosity sub-steps.
+void sph_section(const SceneBuild& b, Scene& sc, const Seeded& seeded, double seeded_dp) {
+  using namespace units;
+  const auto& cfg = b.cfg;
   SphParams& p = sc.sph;
-  p.dp = seeded.dp > 0 ? seeded.dp : (seeded_dp > 0 ? seeded_dp : dp);
+  p.dp = seeded.dp > 0 ? seeded.dp : (seeded_dp > 0 ? seeded_dp : b.dp);
   p.h = cfg.real("sph.h_factor") * p.dp;
   p.kernel = sph::parse_kernel(cfg.string("sph.kernel"));
   p.p_background = cfg.real("sph.background_pressure") * Pa;
@@ -373,26 +439,44 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
   p.mixed_precision = cfg.string("sph.precision") == "mixed";
   p.diffusion_across = cfg.boolean("sph.diffusion_across_membranes");
   if (cfg.boolean("sph.viscosity_substeps")) p.mu_explicit = cfg.real("fluid.plasma_viscosity") * Pa_s;
-  if (cfg.string("cells.layout") != "none") {
-    p.contact = cfg.real("cells.contact_strength");
-    p.contact_range = cfg.real("cells.contact_range");
-    p.contact_range_wall = cfg.real("cells.contact_range_wall");
-    p.contact_surface = cfg.string("cells.contact_model") == "surface";
-  }
-  auto& S = p.species;
+  sc.max_density_error = cfg.real("sph.max_density_error");
+}
+
+// [fluid]: each species' rest density and viscosity (the walls take the plasma's).
+void fluid_section(const SceneBuild& b, Scene& sc) {
+  using namespace units;
   using sph::Species;
-  S[int(Species::plasma)] = {rho_pl, cfg.real("fluid.plasma_viscosity") * Pa_s, {0, 0, 0}};
+  const auto& cfg = b.cfg;
+  auto& S = sc.sph.species;
+  S[int(Species::plasma)] = {b.rho_pl, cfg.real("fluid.plasma_viscosity") * Pa_s, {0, 0, 0}};
   S[int(Species::cytoplasm)] = {cfg.real("fluid.cytoplasm_density") * kg_per_m3, cfg.real("fluid.cytoplasm_viscosity") * Pa_s, {0, 0, 0}};
   S[int(Species::membrane)] = {cfg.real("fluid.membrane_density") * kg_per_m3, cfg.real("fluid.membrane_viscosity") * Pa_s, {0, 0, 0}};
-  S[int(Species::wall)] = {rho_pl, S[int(Species::plasma)].mu, {0, 0, 0}};
-  // Pressure drop realised as the equivalent body force g_k = dp / (rho_k L) along x.
+  S[int(Species::wall)] = {b.rho_pl, S[int(Species::plasma)].mu, {0, 0, 0}};
+}
+
+// [drive]: the pressure drop, realised as the equivalent body force g_k = dp / (rho_k L) along
+// x on every fluid species. Returns the drop (internal units).
+double drive_section(const SceneBuild& b, Scene& sc) {
+  using namespace units;
+  const auto& cfg = b.cfg;
+  auto& S = sc.sph.species;
   const double dP = (cfg.real("drive.inlet_pressure") - cfg.real("drive.outlet_pressure")) * Pa;
   for (int k = 0; k < 3; ++k) S[k].g = {dP / (S[k].rho0 * sc.flow_length), 0, 0};
-  // Sound speed rule (MODEL.md): c >= max(10 u_max, sqrt(dp / (0.01 rho))), plus the same bound
-  // for the plates' shear stress; u_max estimated as the centre speed of Poiseuille flow in the
-  // widest section, or the plate speed. Where the viscous limit sets a shorter step than the CFL
-  // limit would at that c (runs with cytoplasm), c is raised until the two steps are equal: the
-  // fluid gets stiffer (smaller density errors, less volume drift of the cells) for free.
+  return dP;
+}
+
+// sph.sound_speed (the time step's CFL limit follows it), and what scales with c^2: the wall
+// penalty (sph.wall_penalty, sph.wall_penalty_depth).
+// Sound speed rule (MODEL.md): c >= max(10 u_max, sqrt(dp / (0.01 rho))), plus the same bound
+// for the plates' shear stress; u_max estimated as the centre speed of Poiseuille flow in the
+// widest section, or the plate speed. Where the viscous limit sets a shorter step than the CFL
+// limit would at that c (runs with cytoplasm), c is raised until the two steps are equal: the
+// fluid gets stiffer (smaller density errors, less volume drift of the cells) for free.
+void sound_speed_section(const SceneBuild& b, Scene& sc, double dP, double max_radius) {
+  using sph::Species;
+  const auto& cfg = b.cfg;
+  SphParams& p = sc.sph;
+  const auto& S = p.species;
   double c = cfg.real("sph.sound_speed");
   if (c == 0) {
     const double G = std::abs(dP) / sc.flow_length;
@@ -410,105 +494,151 @@ Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& partic
     const double c_free = p.cfl * p.h / (p.visc * p.h * p.h / nu) - 2.0 * u;  // room for v_max up to 2 u
     c = std::max(c_rule, c_free);
     if (c <= 0) c = 1.0;
-    log << "sound speed (auto): " << c << " m/s (rule " << c_rule << " m/s with u_max estimate " << u
-        << " m/s; no-cost bound " << c_free << " m/s)\n";
+    b.log << "sound speed (auto): " << c << " m/s (rule " << c_rule << " m/s with u_max estimate " << u
+          << " m/s; no-cost bound " << c_free << " m/s)\n";
   }
   p.c = c;
-  sc.max_density_error = cfg.real("sph.max_density_error");
   sc.wall_penalty = cfg.real("sph.wall_penalty") * p.c * p.c / p.dp;
   sc.wall_penalty_depth = cfg.real("sph.wall_penalty_depth") * p.dp;
+}
+
+// [run]: the simulated time (run.end_time, or run.end_strain over the shear rate) and the
+// outputs' counts it gives: time-series rows (held in memory) and VTK frames (files).
+void run_section(const SceneBuild& b, Scene& sc) {
+  using namespace units;
+  const auto& cfg = b.cfg;
   sc.end_time = cfg.real("run.end_time") * ms;
   if (cfg.real("run.end_strain") > 0) {
     if (sc.shear_rate() == 0)
       throw config::ConfigError("key 'run.end_strain': needs geometry.type = \"channel\" with moving plates "
                                 "(channel.shear_stress or channel.plate_velocity)");
     sc.end_time = cfg.real("run.end_strain") / std::abs(sc.shear_rate());
-    log << "run: strain " << cfg.real("run.end_strain") << " -> end time " << sc.end_time / ms << " ms\n";
+    b.log << "run: strain " << cfg.real("run.end_strain") << " -> end time " << sc.end_time / ms << " ms\n";
   }
-  {
-    // the outputs' counts: time-series rows (held in memory) and VTK frames (files)
-    const double samples = sc.end_time / sample_interval(cfg), frames = sc.end_time / (cfg.real("run.output_interval") * ms);
-    if (!(samples <= kMaxSamples) || !(frames <= kMaxFrames)) {
+  const double samples = sc.end_time / sample_interval(cfg), frames = sc.end_time / (cfg.real("run.output_interval") * ms);
+  if (!(samples <= kMaxSamples) || !(frames <= kMaxFrames)) {
+    std::ostringstream s;
+    s << "keys 'run.end_time' (or run.end_strain), 'run.output_interval', 'run.series_interval': " << samples
+      << " time-series samples and " << frames << " output frames; at most " << kMaxSamples << " and " << kMaxFrames;
+    throw config::ConfigError(s.str());
+  }
+}
+
+// [cells] layout, centres, axes, K_B factors: where each cell goes, in the order of the cells
+// (the 1st nearest the constriction). The y and z of the centres: the channel's mid-plane, or
+// the middle of the box.
+std::vector<CellPlacement> cell_placements(const SceneBuild& b, const Scene& sc, const sph::Box& box) {
+  const auto& cfg = b.cfg;
+  const std::string layout = cfg.string("cells.layout");
+  if (layout == "train") {
+    const std::int64_t n = cfg.integer("cells.count");
+    const double last = cfg.real("cells.l1") + static_cast<double>(n - 1) * cfg.real("cells.spacing");
+    if (!(last < sc.flow_length)) {
       std::ostringstream s;
-      s << "keys 'run.end_time' (or run.end_strain), 'run.output_interval', 'run.series_interval': " << samples
-        << " time-series samples and " << frames << " output frames; at most " << kMaxSamples << " and " << kMaxFrames;
+      s << "keys 'cells.count', 'cells.spacing', 'cells.l1': a train of " << n << " cells "
+        << cfg.real("cells.spacing") << " um apart from x = " << cfg.real("cells.l1") << " um ends at x = " << last
+        << " um, beyond the flow length " << sc.flow_length << " um (periodic: the cells would overlap)";
       throw config::ConfigError(s.str());
     }
   }
-  if (seed) particles = std::move(seeded.particles);
-  // Red blood cells
-  const std::string layout = cfg.string("cells.layout");
-  if (layout != "none") {
-    MembraneFileData file = std::move(*membrane);
-    if (layout == "train") {
-      const std::int64_t n = cfg.integer("cells.count");
-      const double last = cfg.real("cells.l1") + static_cast<double>(n - 1) * cfg.real("cells.spacing");
-      if (!(last < sc.flow_length)) {
-        std::ostringstream s;
-        s << "keys 'cells.count', 'cells.spacing', 'cells.l1': a train of " << n << " cells "
-          << cfg.real("cells.spacing") << " um apart from x = " << cfg.real("cells.l1") << " um ends at x = " << last
-          << " um, beyond the flow length " << sc.flow_length << " um (periodic: the cells would overlap)";
-        throw config::ConfigError(s.str());
-      }
-    }
-    const std::string ax = cfg.string("cells.axis");
-    const Eigen::Vector3d axis = ax == "x" ? Eigen::Vector3d::UnitX() : ax == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
-    std::vector<CellPlacement> pl;
-    const double cy = sc.channel ? 0.0 : 0.5 * (seeded.box.lo[1] + seeded.box.hi[1]);
-    const double cz = sc.channel ? 0.5 * seeded.box.length(2) : 0.5 * (seeded.box.lo[2] + seeded.box.hi[2]);
-    const double kb = cfg.real("cells.kb_scale");
-    if (layout == "single") {
-      const double x = cfg.real("cells.center_x") >= 0 ? cfg.real("cells.center_x") : 0.5 * sc.flow_length;
-      pl.push_back({{x, cy, cz}, axis, kb});
-    } else if (layout == "train") {
-      // numbered from the one nearest the constriction (1st) back to the inlet
-      const int n = static_cast<int>(cfg.integer("cells.count"));
-      for (int k = n - 1; k >= 0; --k) pl.push_back({{cfg.real("cells.l1") + k * cfg.real("cells.spacing"), cy, cz}, axis, kb});
-    } else {
-      const auto centers = parse_triples(cfg.string("cells.centers"), "cells.centers");
-      if (centers.empty()) throw config::ConfigError("key 'cells.centers': required when cells.layout = \"list\"");
-      const auto axes = parse_triples(cfg.string("cells.axes"), "cells.axes");
-      if (!axes.empty() && axes.size() != centers.size())
-        throw config::ConfigError("key 'cells.axes': " + std::to_string(axes.size()) + " axes for " +
-                                  std::to_string(centers.size()) + " centres");
-      for (size_t k = 0; k < centers.size(); ++k) pl.push_back({centers[k], axes.empty() ? axis : axes[k], kb});
-    }
-    const auto scales = parse_numbers(cfg.string("cells.kb_scales"), "cells.kb_scales");
-    if (!scales.empty()) {
-      if (scales.size() != pl.size())
-        throw config::ConfigError("key 'cells.kb_scales': " + std::to_string(scales.size()) + " factors for " +
-                                  std::to_string(pl.size()) + " cells");
-      for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
-    }
-    for (auto& c : pl) c.area_scale = cfg.real("cells.area_scale");
-    sc.membrane_digest = membrane_digest(file);
-    sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
-    sc.cells->set_volume_coupling(cfg.real("cells.volume_coupling") * S[int(Species::cytoplasm)].rho0 * p.c * p.c);
-    if (seed) {
-      const size_t before = particles.size();
-      sc.cells->seed(particles, sc.query.get(), sc.channel ? 0.5 * sc.channel->height : 0.0,
-                     {p.dp, cfg.real("cells.clearance") * p.dp, S[int(Species::membrane)].rho0, S[int(Species::cytoplasm)].rho0});
-      log << "cells: " << sc.cells->count() << " x " << sc.cells->nodes_per_cell() << " membrane nodes; particles "
-          << before << " -> " << particles.size() << "\n";
-      for (size_t c = 0; c < sc.cells->count(); ++c) {
-        const auto& st = sc.cells->seed_stats()[c];
-        log << "cell " << c + 1 << ": " << st.cytoplasm << " cytoplasm particles for " << st.fill_volume
-            << " um^3 (count x dp^3 / volume " << st.cytoplasm * p.dp * p.dp * p.dp / st.fill_volume
-            << ", mass / (rho dp^3) " << st.mass_ratio << ", clearance " << st.clearance << " um)\n";
-      }
-    }
+  const std::string ax = cfg.string("cells.axis");
+  const Eigen::Vector3d axis = ax == "x" ? Eigen::Vector3d::UnitX() : ax == "y" ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+  std::vector<CellPlacement> pl;
+  const double cy = sc.channel ? 0.0 : 0.5 * (box.lo[1] + box.hi[1]);
+  const double cz = sc.channel ? 0.5 * box.length(2) : 0.5 * (box.lo[2] + box.hi[2]);
+  const double kb = cfg.real("cells.kb_scale");
+  if (layout == "single") {
+    const double x = cfg.real("cells.center_x") >= 0 ? cfg.real("cells.center_x") : 0.5 * sc.flow_length;
+    pl.push_back({{x, cy, cz}, axis, kb});
+  } else if (layout == "train") {
+    // numbered from the one nearest the constriction (1st) back to the inlet
+    const int n = static_cast<int>(cfg.integer("cells.count"));
+    for (int k = n - 1; k >= 0; --k) pl.push_back({{cfg.real("cells.l1") + k * cfg.real("cells.spacing"), cy, cz}, axis, kb});
+  } else {
+    const auto centers = parse_triples(cfg.string("cells.centers"), "cells.centers");
+    if (centers.empty()) throw config::ConfigError("key 'cells.centers': required when cells.layout = \"list\"");
+    const auto axes = parse_triples(cfg.string("cells.axes"), "cells.axes");
+    if (!axes.empty() && axes.size() != centers.size())
+      throw config::ConfigError("key 'cells.axes': " + std::to_string(axes.size()) + " axes for " +
+                                std::to_string(centers.size()) + " centres");
+    for (size_t k = 0; k < centers.size(); ++k) pl.push_back({centers[k], axes.empty() ? axis : axes[k], kb});
   }
-  if (seed && sc.shear_rate() != 0 && cfg.boolean("channel.initial_shear")) {
-    const double g = sc.shear_rate();
-    for (size_t i = 0; i < particles.size(); ++i)
-      if (!particles.is_wall(i)) particles.vx[i] = g * particles.y[i];
-    log << "channel: particles start on the linear shear profile\n";
+  const auto scales = parse_numbers(cfg.string("cells.kb_scales"), "cells.kb_scales");
+  if (!scales.empty()) {
+    if (scales.size() != pl.size())
+      throw config::ConfigError("key 'cells.kb_scales': " + std::to_string(scales.size()) + " factors for " +
+                                std::to_string(pl.size()) + " cells");
+    for (size_t k = 0; k < pl.size(); ++k) pl[k].kb_scale = scales[k];
   }
+  for (auto& c : pl) c.area_scale = cfg.real("cells.area_scale");
+  return pl;
+}
+
+// [cells]: the red blood cells from the membrane file (cells_file_section): their placements,
+// the contact force's keys (SphParams), the volume coupling (in units of the cytoplasm's
+// rho c^2), and, on a fresh run, their membrane and cytoplasm particles (cells.clearance).
+void cells_section(SceneBuild& b, Scene& sc, const sph::Box& box, sph::ParticleSet& particles) {
+  using sph::Species;
+  const auto& cfg = b.cfg;
+  auto& log = b.log;
+  if (cfg.string("cells.layout") == "none") return;
+  SphParams& p = sc.sph;
+  p.contact = cfg.real("cells.contact_strength");
+  p.contact_range = cfg.real("cells.contact_range");
+  p.contact_range_wall = cfg.real("cells.contact_range_wall");
+  p.contact_surface = cfg.string("cells.contact_model") == "surface";
+  const auto& S = p.species;
+  MembraneFileData file = std::move(*b.membrane);
+  std::vector<CellPlacement> pl = cell_placements(b, sc, box);
+  sc.membrane_digest = membrane_digest(file);
+  sc.cells = std::make_unique<Cells>(std::move(file), std::move(pl));
+  sc.cells->set_volume_coupling(cfg.real("cells.volume_coupling") * S[int(Species::cytoplasm)].rho0 * p.c * p.c);
+  if (!b.seed) return;
+  const size_t before = particles.size();
+  sc.cells->seed(particles, sc.query.get(), sc.channel ? 0.5 * sc.channel->height : 0.0,
+                 {p.dp, cfg.real("cells.clearance") * p.dp, S[int(Species::membrane)].rho0, S[int(Species::cytoplasm)].rho0});
+  log << "cells: " << sc.cells->count() << " x " << sc.cells->nodes_per_cell() << " membrane nodes; particles "
+      << before << " -> " << particles.size() << "\n";
+  for (size_t c = 0; c < sc.cells->count(); ++c) {
+    const auto& st = sc.cells->seed_stats()[c];
+    log << "cell " << c + 1 << ": " << st.cytoplasm << " cytoplasm particles for " << st.fill_volume
+        << " um^3 (count x dp^3 / volume " << st.cytoplasm * p.dp * p.dp * p.dp / st.fill_volume
+        << ", mass / (rho dp^3) " << st.mass_ratio << ", clearance " << st.clearance << " um)\n";
+  }
+}
+
+// channel.initial_shear: every fluid particle (the cells' too) on the steady linear profile
+// v_x = 2 v y / H; after the cells are seeded.
+void shear_start(const SceneBuild& b, const Scene& sc, sph::ParticleSet& particles) {
+  if (!b.seed || sc.shear_rate() == 0 || !b.cfg.boolean("channel.initial_shear")) return;
+  const double g = sc.shear_rate();
+  for (size_t i = 0; i < particles.size(); ++i)
+    if (!particles.is_wall(i)) particles.vx[i] = g * particles.y[i];
+  b.log << "channel: particles start on the linear shear profile\n";
+}
+
+}  // namespace
+
+Scene build_scene(const config::Config& cfg, bool seed, sph::ParticleSet& particles, std::ostream& log,
+                  double seeded_dp) {
+  Scene sc{cfg, cfg.string("geometry.type"), {}, {}, {}, nullptr, {}, {}, 0, 0, 0.05, 0, nullptr};
+  check_lengths(cfg);
+  SceneBuild b(cfg, seed, log);
+  cells_file_section(b);
+  Geometry geo = geometry_section(b, sc);
+  sph_section(b, sc, geo.seeded, seeded_dp);
+  fluid_section(b, sc);
+  const double dP = drive_section(b, sc);
+  sound_speed_section(b, sc, dP, geo.max_radius);
+  run_section(b, sc);
+  if (seed) particles = std::move(geo.seeded.particles);
+  cells_section(b, sc, geo.seeded.box, particles);
+  shear_start(b, sc, particles);
   if (seed) {
-    log << "seeded (before cells): " << seeded.fluid << " fluid and " << seeded.wall << " wall particles, dp " << p.dp << " um, h "
-        << p.h << " um, " << layers << " wall layers. " << seeded.note << "\n";
+    log << "seeded (before cells): " << geo.seeded.fluid << " fluid and " << geo.seeded.wall << " wall particles, dp "
+        << sc.sph.dp << " um, h " << sc.sph.h << " um, " << b.layers << " wall layers. " << geo.seeded.note << "\n";
   }
-  sc.box = seeded.box;  // on resume too (the checkpoint's box must be this one)
+  sc.box = geo.seeded.box;  // on resume too (the checkpoint's box must be this one)
   return sc;
 }
 

@@ -40,6 +40,11 @@ struct Scene {
 };
 
 // Builds the geometry and the SPH parameters; seeds particles unless `seed` is false (resume).
+// One function per section of the scene file (scene.cpp), called in this order: the cells'
+// membrane file (for the run's size), the geometry (capillary / channel / surface, with the
+// seeding), sph, fluid, drive, the sound speed (and the wall penalty, which scales with c^2),
+// run (the end time and the outputs' counts), cells (placements, contact, volume coupling,
+// their particles), the channel's initial shear.
 // `seeded_dp` (resume): the spacing the seeding used, which may differ from sph.dp where it was
 // adjusted to fit a periodic length; h and everything derived from dp follow it, so that a
 // resumed run continues bit for bit. Throws config::ConfigError / std::invalid_argument with
