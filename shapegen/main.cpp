@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "rbc/config.hpp"
@@ -54,6 +56,37 @@ std::string profile_csv(const DiscShape& d, const std::string& label) {
   for (size_t i = 0; i < d.r.size(); ++i)
     s << d.r[i] << ',' << d.top[i] << ',' << -d.bottom[i] << ',' << d.top[i] + d.bottom[i] << '\n';
   return s.str();
+}
+
+// The provenance an output beside the membrane file names: the version and config of the run
+// that made it.
+struct Provenance {
+  std::string version, config_toml;
+};
+
+// One of the outputs beside the membrane file (the .vtp, the CSV files), made by
+// make(path, provenance). Where the membrane file was kept (its cells unchanged), so is the
+// output when it holds the bytes this run makes under the kept file's provenance: the four files
+// stay one result of the one version named in them all, and keep their time stamps. Otherwise
+// (no membrane kept, the output missing or different) it is written with this run's provenance.
+// Returns true when it was written.
+bool write_beside(const fs::path& path, const Provenance* kept, const Provenance& now,
+                  const std::function<void(const std::string&, const Provenance&)>& make) {
+  std::error_code ec;
+  if (kept && fs::is_regular_file(path, ec)) {
+    const io::AtomicFile af(path);  // a temporary beside it, removed at the end of this block
+    make(af.tmp_path(), *kept);
+    auto bytes = [](const std::string& p) {
+      std::ifstream f(p, std::ios::binary);
+      std::ostringstream s;
+      s << f.rdbuf();
+      return f ? std::optional<std::string>(s.str()) : std::nullopt;
+    };
+    const auto a = bytes(af.tmp_path()), b = bytes(path.string());
+    if (a && b && *a == *b) return false;
+  }
+  make(path.string(), now);
+  return true;
 }
 
 int run(const config::Config& cfg) {
@@ -142,7 +175,20 @@ int run(const config::Config& cfg) {
 
   const MembraneFileData d = shapegen::membrane_file_data(membrane, sphere.x, res.x, radius, vred, version_string(),
                                                            cfg.to_toml());
-  write_membrane_file(base.string() + ".h5", d);
+  // The membrane file is replaced only when its cells change (write_membrane_file_if_changed):
+  // a rebuilt shapegen (a new version string) that makes the same cells keeps it, and its time
+  // stamp, so that make does not rerun what depends on it (pipelines/s0/s0.mk).
+  const std::string h5 = base.string() + ".h5";
+  const MembraneWriteResult w = write_membrane_file_if_changed(h5, d);
+  const bool kept = w.action == MembraneWriteResult::Action::kept;
+  if (kept)
+    std::printf("%s: kept, with its time stamp: the same cells as this run's (membrane digest %s: topology, "
+                "rest shape, reference, moduli); made by %s\n",
+                h5.c_str(), w.digest.c_str(), w.version.c_str());
+  else if (w.action == MembraneWriteResult::Action::replaced)
+    std::printf("%s: replaced: %s\n", h5.c_str(), w.reason.c_str());
+  const Provenance now{d.version, d.config_toml}, old{w.version, w.config_toml};
+  const Provenance* same = kept ? &old : nullptr;
 
   // VTK surface with per-node force and energy density, per-triangle area strain.
   Points f(3, res.x.cols());
@@ -154,16 +200,29 @@ int run(const config::Config& cfg) {
   const auto areas = triangle_areas(*topo, res.x);
   std::vector<double> strain(areas.size());
   for (size_t t = 0; t < areas.size(); ++t) strain[t] = areas[t] / ref.triangle_area[t] - 1.0;
-  vtk::write_surface(base.string() + ".vtp", *topo, res.x,
-                     {{"force_N", 3, force}, {"energy_density_J_per_m2", 1, dens}},
-                     {{"area_strain", 1, strain}}, {d.version, d.config_toml, 0.0});
-
-  io::write_text_file(base.string() + "_energy.csv", energy_csv(res.history, d.version));
-  io::write_text_file(base.string() + "_profile.csv",
-                      profile_csv(shape, "shapegen rest-shape profile (" + to_string(mod.bending) +
-                                             " bending); " + d.version));
-  std::printf("wrote %s.h5, %s.vtp, %s_energy.csv, %s_profile.csv\n", base.c_str(), base.c_str(),
-              base.c_str(), base.c_str());
+  std::vector<std::string> wrote{kept ? std::string() : h5}, unchanged{kept ? h5 : std::string()};
+  auto beside = [&](const std::string& path, const std::function<void(const std::string&, const Provenance&)>& make) {
+    (write_beside(path, same, now, make) ? wrote : unchanged).push_back(path);
+  };
+  beside(base.string() + ".vtp", [&](const std::string& p, const Provenance& v) {
+    vtk::write_surface(p, *topo, res.x, {{"force_N", 3, force}, {"energy_density_J_per_m2", 1, dens}},
+                       {{"area_strain", 1, strain}}, {v.version, v.config_toml, 0.0});
+  });
+  beside(base.string() + "_energy.csv", [&](const std::string& p, const Provenance& v) {
+    io::write_text_file(p, energy_csv(res.history, v.version));
+  });
+  beside(base.string() + "_profile.csv", [&](const std::string& p, const Provenance& v) {
+    io::write_text_file(p, profile_csv(shape, "shapegen rest-shape profile (" + to_string(mod.bending) +
+                                                  " bending); " + v.version));
+  });
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& p : v)
+      if (!p.empty()) s += (s.empty() ? "" : ", ") + p;
+    return s;
+  };
+  if (!list(wrote).empty()) std::printf("wrote %s\n", list(wrote).c_str());
+  if (!list(unchanged).empty()) std::printf("unchanged, kept: %s\n", list(unchanged).c_str());
   return 0;
 }
 

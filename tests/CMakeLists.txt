@@ -5,7 +5,8 @@ add_executable(rbc_tests
   test_mesh.cpp
   test_membrane_terms.cpp
   test_membrane_set.cpp
-  test_io.cpp)
+  test_io.cpp
+  test_membrane_write.cpp)
 target_link_libraries(rbc_tests PRIVATE rbc_common shapegen_lib GTest::gtest_main hdf5::hdf5)
 gtest_discover_tests(rbc_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -16,6 +17,9 @@ gtest_discover_tests(rbc_validation_tests PROPERTIES LABELS validation DISCOVERY
 
 add_test(NAME shapegen_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapegen_errors.sh $<TARGET_FILE:shapegen>)
 set_tests_properties(shapegen_bad_input PROPERTIES LABELS cli)
+# Issue #34: shapegen rerun with the same cells keeps its membrane file (bytes, time stamp).
+add_test(NAME shapegen_keeps_unchanged COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapegen_keep.sh $<TARGET_FILE:shapegen>)
+set_tests_properties(shapegen_keeps_unchanged PROPERTIES LABELS cli)
 
 # SPH and flowsolver.
 add_executable(flow_tests test_sph.cpp test_membrane_contact.cpp test_wall_penalty.cpp test_viscous_substeps.cpp)

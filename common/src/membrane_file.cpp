@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <utility>
 
 #include "rbc/h5.hpp"
@@ -32,13 +33,11 @@ std::string now_iso() {
   return buf;
 }
 
-}  // namespace
-
-void write_membrane_file(const std::string& path, const MembraneFileData& d) {
+// The file's content written to `file` (a temporary: the callers rename it into place).
+void write_membrane_h5(const std::string& file, const MembraneFileData& d) {
   using namespace units;
-  io::AtomicFile af(path);
   {
-    auto f = h5::File::create(af.tmp_path());
+    auto f = h5::File::create(file);
     f.attr("schema", std::string(kMembraneSchema));
     f.attr("schema_version", d.moduli.stretching == StretchingForm::harmonic ? std::int64_t{1} : kMembraneSchemaVersion);
     f.attr("program", d.program);
@@ -92,7 +91,48 @@ void write_membrane_file(const std::string& path, const MembraneFileData& d) {
     en.attr("total_J", d.energies.total / J);
     f.close();  // checked: a full disk fails here, before the commit
   }
+}
+
+}  // namespace
+
+void write_membrane_file(const std::string& path, const MembraneFileData& d) {
+  io::AtomicFile af(path);
+  write_membrane_h5(af.tmp_path(), d);
   af.commit();
+}
+
+MembraneWriteResult write_membrane_file_if_changed(const std::string& path, const MembraneFileData& d) {
+  namespace fs = std::filesystem;
+  io::AtomicFile af(path);
+  write_membrane_h5(af.tmp_path(), d);
+  // the cells as a reader gets them from the temporary (what flowsolver would read)
+  const MembraneFileData written = read_membrane_file(af.tmp_path());
+  MembraneWriteResult r;
+  r.digest = membrane_digest(written);
+  r.version = written.version;
+  r.config_toml = written.config_toml;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    r.action = MembraneWriteResult::Action::created;
+    af.commit();
+    return r;
+  }
+  r.action = MembraneWriteResult::Action::replaced;
+  try {
+    const MembraneFileData old = read_membrane_file(path);
+    const std::string old_digest = membrane_digest(old);
+    if (old_digest == r.digest) {
+      r.action = MembraneWriteResult::Action::kept;  // the temporary goes with af
+      r.version = old.version;
+      r.config_toml = old.config_toml;
+      return r;
+    }
+    r.reason = "its cells differ (membrane digest " + old_digest + ", now " + r.digest + ")";
+  } catch (const std::exception& e) {
+    r.reason = std::string("it is not a readable membrane file: ") + e.what();
+  }
+  af.commit();
+  return r;
 }
 
 MembraneFileData read_membrane_file(const std::string& path) {

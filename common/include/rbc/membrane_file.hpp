@@ -29,6 +29,22 @@ struct MembraneFileData {
 
 // Writes atomically (temporary name, then rename).
 void write_membrane_file(const std::string& path, const MembraneFileData& d);
+// What write_membrane_file_if_changed did with the file at its path.
+struct MembraneWriteResult {
+  enum class Action { created, replaced, kept } action = Action::created;
+  std::string digest;                // membrane_digest() of the cells now at the path
+  std::string version, config_toml;  // the provenance of the file now at the path (the old one's when kept)
+  std::string reason;                // replaced: why the existing file was not kept
+};
+// Writes the file to its temporary as write_membrane_file does, then compares the cells
+// (membrane_digest: topology, rest shape, sphere, reference, moduli, radius, reduced volume) of
+// the temporary with those of an existing file at `path`: when they are the same, the existing
+// file is kept as it is, with its time stamp and the provenance recorded inside it (the program
+// and version that made it, their config, its creation time), and the temporary removed;
+// otherwise (other cells, or an existing file that is no readable membrane file) it is
+// replaced. So rerunning a rebuilt shapegen that makes the same cells does not make the runs
+// downstream of the file out of date (make compares time stamps). Throws as write_membrane_file.
+MembraneWriteResult write_membrane_file_if_changed(const std::string& path, const MembraneFileData& d);
 // Validates schema name, version, shapes and topology; throws io::IoError naming the file.
 MembraneFileData read_membrane_file(const std::string& path);
 
