@@ -44,6 +44,9 @@ def cli(main, argv=None):
     except WriteError as e:
         print(e.code, file=sys.stderr)
         sys.exit(4)
+    except KeyboardInterrupt:
+        print(f"{os.path.basename(sys.argv[0])}: interrupted (SIGINT)", file=sys.stderr)
+        sys.exit(130)
     except SystemExit as e:
         if isinstance(e.code, str):
             print(e.code, file=sys.stderr)
@@ -235,6 +238,9 @@ def table(path, who, numeric, what="table"):
             raise SystemExit(f"{who}: {path} line {n}: not a CSV line ({e})")
         if header is None:
             header = fields
+            twice = sorted({c for c in header if header.count(c) > 1})
+            if twice:
+                raise SystemExit(f"{who}: {path} line {n}: column {', '.join(twice)} twice in the header")
             if numeric is None:
                 numeric = list(header)
                 numbers = {c: [] for c in numeric}
@@ -411,14 +417,20 @@ def surface(path, who, field=None):
     import numpy as np
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    from vtkmodules.vtkCommonCore import vtkCommand, vtkLogger, vtkObject
     if not os.path.exists(path):
         raise SystemExit(f"{who}: {path}: missing")
+    # VTK's own error lines (several, coloured) stay off stderr: the refusal below is the one line
+    vtkObject.GlobalWarningDisplayOff()
+    vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+    errors = []
     r = vtkXMLPolyDataReader()
+    r.AddObserver(vtkCommand.ErrorEvent, lambda obj, ev: errors.append(ev))
     r.SetFileName(path)
     r.Update()
     pd = r.GetOutput()
-    if r.GetErrorCode() != 0 or pd is None or pd.GetPoints() is None:
-        raise SystemExit(f"{who}: {path}: not a readable VTK surface")
+    if errors or r.GetErrorCode() != 0 or pd is None or pd.GetPoints() is None:
+        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's XML reader failed on it)")
     pts = vtk_to_numpy(pd.GetPoints().GetData()).astype(float)
     conn = vtk_to_numpy(pd.GetPolys().GetConnectivityArray())
     if conn.size % 3:

@@ -101,6 +101,11 @@ add_test(NAME s4_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/p
 set_tests_properties(s4_analysis PROPERTIES LABELS unit)
 add_test(NAME s3_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s3.py)
 set_tests_properties(s3_analysis PROPERTIES LABELS unit)
+# Issue #32 item 9: hostile inputs to the study scripts (s1_summary, s3, s4, s5, s7, compare_runs,
+# plot_cells, plot_profile and runs.py): exit 2 with one line naming the file and item, no traceback,
+# nothing written.
+add_test(NAME study_scripts_bad_input COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study_scripts.py)
+set_tests_properties(study_scripts_bad_input PROPERTIES LABELS unit TIMEOUT 600)
 add_test(NAME contact_coverage COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_contact_coverage.py)
 set_tests_properties(contact_coverage PROPERTIES LABELS unit)
 # Issue #10 (S4): the per-edge bending diagnostic scripts/bending_modes.py on exact small meshes.

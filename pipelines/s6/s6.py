@@ -807,4 +807,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    runs.cli(main, sys.argv[1:])  # a refusal: its one line, exit 2 (as the other study scripts)

@@ -80,7 +80,8 @@ def rest_shape_kind(study, f):
     """'biconcave' or 'not biconcave' as shapegen judged the case's rest shape (its log)."""
     log = os.path.join(study, f"ks_{f}", "shapegen.log")  # f canonical (runs.fmt)
     try:
-        text = open(log).read()
+        with open(log, errors="replace") as f:  # a log, read for two phrases: any bytes will do
+            text = f.read()
     except OSError:
         return "?"
     return "not biconcave" if "NOT biconcave" in text else ("biconcave" if "biconcave discocyte" in text else "?")
