@@ -63,7 +63,10 @@ d=$work/run
 rm -f "$d/done"
 cp "$work/m/rbc.h5" "$work/rbc.before.h5"
 sleep 1 && cp "$fs" "$work/flowsolver" && touch "$work/flowsolver"  # newer than the checkpoint
-"$sg" --set mesh.nodes=600 --set output.dir="$work/m" > "$work/sg3.log" 2>&1 || fail "shapegen rerun: exit $?"
+# (shapegen itself keeps a file whose cells are unchanged: the rerun writes into another folder and
+# its file, of other bytes, is copied over the run's)
+"$sg" --set mesh.nodes=600 --set output.dir="$work/m3" > "$work/sg3.log" 2>&1 || fail "shapegen rerun: exit $?"
+cp "$work/m3/rbc.h5" "$work/m/rbc.h5"
 cmp -s "$work/m/rbc.h5" "$work/rbc.before.h5" && fail "the rerun shapegen wrote the same bytes (the case is not exercised)"
 "$flow_run" "$work/flowsolver" "$d" "$work/scene.toml" "$work/m/rbc.h5" --set run.end_time=0.0008 > "$d.2.log" 2>&1 \
   || fail "second part: exit $?"
