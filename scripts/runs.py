@@ -31,6 +31,14 @@ class WriteError(SystemExit):
     """An output that could not be written (exit 4, as the tools)."""
 
 
+_BREAKS = "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"  # what str.splitlines breaks at
+
+
+def one_line(msg):
+    """A message as one line: line breaks from file contents or arguments shown escaped (\\n)."""
+    return "".join(repr(ch)[1:-1] if ch in _BREAKS else ch for ch in str(msg))
+
+
 def cli(main, argv=None):
     """Runs main(argv); a refusal (a SystemExit with a message) becomes that message on stderr and
     exit 2 (WriteError: 4). Exits with main's return value otherwise. Temporaries of an Outputs
@@ -42,14 +50,14 @@ def cli(main, argv=None):
             for out in list(_LIVE):
                 out._clean()
     except WriteError as e:
-        print(e.code, file=sys.stderr)
+        print(one_line(e.code), file=sys.stderr)
         sys.exit(4)
     except KeyboardInterrupt:
         print(f"{os.path.basename(sys.argv[0])}: interrupted (SIGINT)", file=sys.stderr)
         sys.exit(130)
     except SystemExit as e:
         if isinstance(e.code, str):
-            print(e.code, file=sys.stderr)
+            print(one_line(e.code), file=sys.stderr)
             sys.exit(2)
         raise
     sys.exit(rc or 0)
@@ -219,7 +227,7 @@ def table(path, who, numeric, what="table"):
     line number is in rows[k]["#line"]. SystemExit naming the file, the line and the column."""
     try:
         with open(path, newline="") as f:
-            lines = f.read().splitlines()
+            lines = [ln[:-1] if ln.endswith("\r") else ln for ln in f.read().split("\n")]  # line n: the n-th \n
     except FileNotFoundError:
         raise SystemExit(f"{who}: {path}: missing (the {what})")
     except (OSError, UnicodeDecodeError) as e:

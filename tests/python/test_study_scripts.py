@@ -335,6 +335,14 @@ class S3(Base):
             f.write("fin\n")
         self.check("l1_3.4/done")
 
+    def test_line_breaks_in_a_message(self):
+        # what a file or an argument holds is shown on the one line, its line breaks escaped
+        with open(os.path.join(self.tmp, "l1_3.4", "done"), "w") as f:
+            f.write("finished\nnan\x0b\n")
+        self.check("l1_3.4/done", "finished\\nnan")
+        os.remove(os.path.join(self.tmp, "l1_3.4", "done"))
+        self.check("l1s", l1s="3.4\nx")
+
 
 class S4(Base):
     def setUp(self):
