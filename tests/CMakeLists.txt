@@ -20,6 +20,10 @@ set_tests_properties(shapegen_bad_input PROPERTIES LABELS cli)
 # Issue #34: shapegen rerun with the same cells keeps its membrane file (bytes, time stamp).
 add_test(NAME shapegen_keeps_unchanged COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/shapegen_keep.sh $<TARGET_FILE:shapegen>)
 set_tests_properties(shapegen_keeps_unchanged PROPERTIES LABELS cli)
+# ... and through make: a stopped `make -C pipelines s2-quick`, shapegen made newer, make again:
+# the membrane kept, the run resumed (~35 s, one thread).
+add_test(NAME s2_quick_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/s2_quick_resume.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(s2_quick_resume PROPERTIES LABELS "cli;study" TIMEOUT 300)
 
 # SPH and flowsolver.
 add_executable(flow_tests test_sph.cpp test_membrane_contact.cpp test_wall_penalty.cpp test_viscous_substeps.cpp)

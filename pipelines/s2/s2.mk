@@ -15,9 +15,12 @@ $(eval $(call flow_rule,$(RESULTS)/s2-plasma,$(S2_DIR)/s2_plasma_paper.toml))
 $(eval $(call flow_rule,$(RESULTS)/s2-plasma-quick,$(S2_DIR)/s2_plasma_quick.toml))
 
 # ---- five RBCs through the stenosed capillary ----
-$(RESULTS)/s2-quick/cells.h5: $(S2_DIR)/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 $(FLOWSOLVER) | build
-	$(FLOWSOLVER) $< --set cells.membrane_file=$(RESULTS)/s0-quick/rbc.h5 --set run.output_dir=$(@D)
-$(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/cells.h5 $(ROOT)/scripts/plot_cells.py
+# Through flow_run.sh (its `done` stamp when finished): a run stopped half-way (Ctrl-C, a killed
+# job) resumes from its checkpoint on the next make. As the other studies' runs, it does not
+# depend on the solver binary (a rebuild discards no run), and rbc.h5 changes only with its cells.
+$(RESULTS)/s2-quick/done: $(S2_DIR)/s2_quick.toml $(RESULTS)/s0-quick/rbc.h5 | build $(FLOWSOLVER)
+	$(ROOT)/scripts/flow_run.sh $(FLOWSOLVER) $(@D) $< $(RESULTS)/s0-quick/rbc.h5
+$(RESULTS)/s2-quick/cells.png: $(RESULTS)/s2-quick/done $(ROOT)/scripts/plot_cells.py
 	$(PYTHON) $(ROOT)/scripts/plot_cells.py $(<D) $@
 
 .PHONY: s2-plasma s2-plasma-quick s2-quick
