@@ -8,7 +8,8 @@ Reads DIR/l1_<l1>/cells.csv (flowsolver's per-cell samples; cell 1), DIR/l1_<l1>
 (every sample: l1, time, centre x, x - x_throat, DI), DIR/s3.md (per case: the largest DI, when
 and where it occurs, how far the run got) and DIR/s3_di.png (DI against time, and against the
 centre's distance to the narrowest point x - x_throat, one curve per l1).
-A case whose run is missing or unfinished is listed as such and left out of the plots.
+A case whose run is missing or unfinished is listed as such and left out of the plots (when no
+case has a run, there is no report: exit 2).
 Bad input (a list value that is not a positive number or is given twice, a run directory of
 another spelling beside l1_<l1>, a cells.csv / scene.toml / done that does not hold what is
 expected) exits 2 with one line naming the file and the item, and writes nothing.
@@ -58,6 +59,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     runs.study_dir(a.study, WHO)
     cases = [read_case(a.study, l1, a.past) for l1 in runs.number_list(a.l1s, "--l1s (S3_L1S)", WHO)]
+    if not any(c["t"] for c in cases):  # a typo'd study, or make not run: a report of nothing but "missing"
+        raise SystemExit(f"{WHO}: {a.study}: no run of l1 {', '.join(fmt(c['l1']) for c in cases)} has samples "
+                         f"({', '.join(sorted({c['state'] for c in cases}))}): expected l1_<l1>/done and cells.csv")
 
     rows = [["l1_um", "time_ms", "x_um", "x_minus_throat_um", "DI"]]
     for c in cases:

@@ -103,6 +103,9 @@ def main(argv=None):
     cases = [read_flow(a.study, f, a.past) for f in factors]
     rests = [read_rest(a.study, f) for f in factors]
     ran = [c for c in cases if c["cells"]]
+    if not ran:  # a typo'd study, or make not run: a report of nothing but "missing"
+        raise SystemExit(f"{WHO}: {a.study}: no flow run of the factors {', '.join(factors)} has samples "
+                         f"({', '.join(sorted({c['state'] for c in cases}))}): expected kb_<f>/done and cells.csv")
     t_c = min((min(s["time_ms"][-1] for s in c["cells"].values()) for c in ran), default=math.nan)
 
     summary = [["kb_factor", "state", "t_end_ms", "wall_s", "mean_max_E_total_J_common", "mean_max_Eb_over_Kb_um_common",

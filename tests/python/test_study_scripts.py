@@ -292,6 +292,14 @@ class S3(Base):
         self.refused(run("s3", "--study", os.path.join(self.tmp, "typo"), "--l1s", "3.4"), "typo", before=before,
                      where=self.tmp)
 
+    def test_no_runs(self):
+        # an empty study directory (make not run, or the wrong one): not a report of "missing" rows
+        empty = os.path.join(self.tmp, "empty")
+        os.makedirs(os.path.join(empty, "l1_3.4"))
+        before = files(self.tmp)
+        self.refused(run("s3", "--study", empty, "--l1s", "3.4 11.4"), "empty", "no run", before=before,
+                     where=self.tmp)
+
     def test_alias_directory(self):
         flow_dir(os.path.join(self.tmp, "l1_3.40"))
         self.check("l1_3.40", "l1_3.4")
@@ -370,6 +378,13 @@ class S4(Base):
                        ("--frame-times", "0.1 nan")):
             with self.subTest(opt=opt, v=v):
                 self.check(opt.lstrip("-"), args=(opt, v))
+
+    def test_no_runs(self):
+        empty = os.path.join(self.tmp, "empty")
+        os.makedirs(empty)
+        before = files(self.tmp)
+        self.refused(run("s4", "--study", empty, "--factors", "1 10"), "empty", "no flow run", before=before,
+                     where=self.tmp)
 
     def test_alias_directory(self):
         flow_dir(os.path.join(self.tmp, "kb_1.0"), cells=(1, 2))
