@@ -221,62 +221,91 @@ void check_coordinate(const std::string& path, double v, const std::string& wher
 }
 }  // namespace
 
+namespace {
+// fgets(buf, 256, fp) over a byte string: at most 255 bytes, through a newline; false at the end
+// with nothing read. The line as C code sees it (up to its first NUL byte).
+bool next_line(const std::string& bytes, size_t& pos, std::string& line) {
+  if (pos >= bytes.size()) return false;
+  size_t n = 0;
+  while (n < 255 && pos + n < bytes.size()) {
+    if (bytes[pos + n++] == '\n') break;
+  }
+  line.assign(bytes, pos, n);
+  pos += n;
+  if (const size_t z = line.find('\0'); z != std::string::npos) line.resize(z);
+  return true;
+}
+
+bool starts_with(const std::string& s, const char* a, const char* b) {
+  return s.compare(0, std::strlen(a), a) == 0 || s.compare(0, std::strlen(b), b) == 0;
+}
+}  // namespace
+
+// Reads the file as gmsh's STL reader does (GModel::readSTL: the first line "solid" or "SOLID"
+// makes it ASCII, read by position: a facet line, "outer loop", three lines of a word and three
+// numbers, "endloop", "endfacet"; no point read, or another first line, makes it binary: blocks
+// of an 80-byte header, a triangle count (byte-swapped when above 1e8) and 50 bytes a triangle),
+// so that every point gmsh would take is checked, and every block's triangles must fit in the
+// file (gmsh allocates what the count asks for before it reads).
 void check_stl_coordinates(const std::string& path) {
   if (!ends_with_stl(path)) return;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open the surface file");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // ASCII (gmsh reads it as such when it starts with "solid" and holds vertices): every number
-  // after "vertex"
-  if (bytes.rfind("solid", 0) == 0) {
-    std::istringstream text(bytes);
-    std::string line;
-    long lineno = 0, vertices = 0;
-    while (std::getline(text, line)) {
-      ++lineno;
-      std::istringstream ls(line);
-      std::string word;
-      if (!(ls >> word)) continue;
-      for (auto& ch : word) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-      if (word != "vertex") continue;
-      for (int k = 0; k < 3; ++k) {
-        std::string tok;
-        ls >> tok;
-        char* end = nullptr;
-        const double v = tok.empty() ? std::nan("") : std::strtod(tok.c_str(), &end);
-        if (tok.empty() || *end != '\0')
-          throw std::runtime_error(path + ":" + std::to_string(lineno) + ": vertex: expected three numbers, got \"" +
-                                   line + "\"");
-        check_coordinate(path + ":" + std::to_string(lineno), v, "vertex");
+  size_t pos = 0, points = 0;
+  std::string line;
+  if (!next_line(bytes, pos, line)) return;  // empty: gmsh reads nothing (and says so)
+  if (starts_with(line, "solid", "SOLID")) {
+    long lineno = 1;
+    auto get = [&] { return next_line(bytes, pos, line) ? (++lineno, true) : false; };
+    while (pos < bytes.size()) {
+      if (!get()) break;  // facet normal, or endsolid
+      if (starts_with(line, "endsolid", "ENDSOLID")) {
+        if (!get()) break;
+        if (starts_with(line, "solid", "SOLID") && !get()) break;
       }
-      ++vertices;
+      if (!get()) break;  // outer loop
+      bool short_facet = false;
+      for (int i = 0; i < 3; ++i) {
+        if (!get()) { short_facet = true; break; }
+        char word[256];
+        double x = 0, y = 0, z = 0;
+        if (std::sscanf(line.c_str(), "%255s %lf %lf %lf", word, &x, &y, &z) != 4) break;
+        for (const double v : {x, y, z}) check_coordinate(path + ":" + std::to_string(lineno), v, "vertex");
+        ++points;
+      }
+      if (short_facet || !get() || !get()) break;  // endloop, endfacet
     }
-    if (vertices > 0) return;
+    if (points > 0) return;
   }
-  // binary (else gmsh reads it so, and allocates what each header's triangle count asks for:
-  // a count beyond the file is refused here): blocks of an 80-byte header, a triangle count and
-  // 50 bytes a triangle (normal, 3 vertices, 2 bytes), which must tile the file exactly
-  size_t pos = 0;
+  // binary (or an ASCII header with no point gmsh could read: gmsh then reads it as binary)
+  pos = 0;
   std::uint64_t triangle = 0;
   while (pos < bytes.size()) {
-    if (bytes.size() - pos < 84)
-      throw std::runtime_error(path + ": not an ASCII STL (\"solid\" with vertices) and not a binary one: " +
-                               std::to_string(bytes.size() - pos) + " bytes at offset " + std::to_string(pos) +
-                               " are too few for an 84-byte header");
+    const size_t header = std::min<size_t>(80, bytes.size() - pos);
+    pos += header;
+    if (bytes.size() - pos < 4) break;  // no count: gmsh stops
     std::uint32_t n = 0;
-    std::memcpy(&n, bytes.data() + pos + 80, 4);
-    const std::uint64_t block = 84 + 50 * static_cast<std::uint64_t>(n);
-    if (block > bytes.size() - pos)
-      throw std::runtime_error(path + ": binary STL: the header at offset " + std::to_string(pos) + " gives " +
-                               std::to_string(n) + " triangles (" + std::to_string(block) + " bytes), the file holds " +
-                               std::to_string(bytes.size() - pos) + " from there");
+    std::memcpy(&n, bytes.data() + pos, 4);
+    pos += 4;
+    const bool swap = n > 100000000u;  // gmsh takes such a count for the other byte order
+    if (swap) n = __builtin_bswap32(n);
+    if (n == 0) continue;
+    const std::uint64_t need = 50 * static_cast<std::uint64_t>(n);
+    if (need > bytes.size() - pos)
+      throw std::runtime_error(path + ": binary STL: the header at offset " + std::to_string(pos - 84) + " gives " +
+                               std::to_string(n) + " triangles (" + std::to_string(need) + " bytes), the file holds " +
+                               std::to_string(bytes.size() - pos) + " after it");
     for (std::uint32_t t = 0; t < n; ++t, ++triangle)
       for (int k = 3; k < 12; ++k) {  // the vertices (the normal is not used)
+        std::uint32_t w = 0;
+        std::memcpy(&w, bytes.data() + pos + 50 * static_cast<size_t>(t) + 4 * static_cast<size_t>(k), 4);
+        if (swap) w = __builtin_bswap32(w);
         float v = 0;
-        std::memcpy(&v, bytes.data() + pos + 84 + 50 * static_cast<size_t>(t) + 4 * static_cast<size_t>(k), 4);
+        std::memcpy(&v, &w, 4);
         check_coordinate(path, v, "binary STL, triangle " + std::to_string(triangle + 1));
       }
-    pos += block;
+    pos += need;
   }
 }
 
