@@ -420,15 +420,15 @@ def h5_text(obj, name, path, who, default=None):
 # VTK surfaces
 
 
-def surface(path, who, field=None):
-    """(points N x 3, triangles M x 3, point field or None) of a .vtp (VTK's own reader)."""
+def _read_surface(path, field, conn):
+    """In a child process (surface): VTK's XML reader on path; sends (points, triangles, values)
+    or a message. VTK can abort the process on a corrupted file (std::bad_alloc on a block size
+    read from it): that kills the child, not the report."""
     import numpy as np
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
     from vtkmodules.vtkCommonCore import vtkCommand, vtkLogger, vtkObject
-    if not os.path.exists(path):
-        raise SystemExit(f"{who}: {path}: missing")
-    # VTK's own error lines (several, coloured) stay off stderr: the refusal below is the one line
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+    # VTK's own error lines (several, coloured) stay off stderr: the refusal is the one line
     vtkObject.GlobalWarningDisplayOff()
     vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
     errors = []
@@ -438,25 +438,59 @@ def surface(path, who, field=None):
     r.Update()
     pd = r.GetOutput()
     if errors or r.GetErrorCode() != 0 or pd is None or pd.GetPoints() is None:
-        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's XML reader failed on it)")
+        conn.send("not a readable VTK surface (VTK's XML reader failed on it)")
+        return
     pts = vtk_to_numpy(pd.GetPoints().GetData()).astype(float)
-    conn = vtk_to_numpy(pd.GetPolys().GetConnectivityArray())
-    if conn.size % 3:
-        raise SystemExit(f"{who}: {path}: polygons that are not triangles")
-    tris = conn.reshape(-1, 3)
-    if not np.isfinite(pts).all():
-        raise SystemExit(f"{who}: {path}: points that are not finite")
-    if tris.size and (tris.min() < 0 or tris.max() >= len(pts)):
-        raise SystemExit(f"{who}: {path}: triangles naming points beyond the {len(pts)} points")
+    polys = pd.GetPolys()
+    conn_ids = vtk_to_numpy(polys.GetConnectivityArray()) if polys is not None else np.zeros(0, dtype=int)
     values = None
     if field is not None:
         a = pd.GetPointData().GetArray(field)
         if a is None:
-            raise SystemExit(f"{who}: {path}: no point field {field}")
+            conn.send(f"no point field {field}")
+            return
         values = vtk_to_numpy(a).astype(float)
-        if values.shape[0] != len(pts):
-            raise SystemExit(f"{who}: {path}: point field {field}: {values.shape[0]} values for {len(pts)} points")
+    conn.send((pts, np.asarray(conn_ids, dtype=np.int64), values))
+
+
+def surface(path, who, field=None):
+    """(points N x 3, triangles M x 3, point field or None) of a .vtp (VTK's own reader, in a
+    child process: a file that makes VTK abort is refused like any other bad file)."""
+    import multiprocessing
+    if not os.path.exists(path):
+        raise SystemExit(f"{who}: {path}: missing")
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_read_surface, args=(path, field, send))
+    child.start()
+    send.close()
+    try:
+        result = receive.recv()
+    except EOFError:
+        result = None
+    child.join()
+    receive.close()
+    if result is None:
+        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's reader died on it, exit "
+                         f"{child.exitcode})")
+    if isinstance(result, str):
+        raise SystemExit(f"{who}: {path}: {result}")
+    pts, conn, values = result
+    if conn.size % 3:
+        raise SystemExit(f"{who}: {path}: polygons that are not triangles")
+    tris = conn.reshape(-1, 3)
+    if pts.ndim != 2 or pts.shape[1] != 3 or not np_isfinite_all(pts):
+        raise SystemExit(f"{who}: {path}: points that are not finite 3-D coordinates")
+    if tris.size and (tris.min() < 0 or tris.max() >= len(pts)):
+        raise SystemExit(f"{who}: {path}: triangles naming points beyond the {len(pts)} points")
+    if values is not None and values.shape[0] != len(pts):
+        raise SystemExit(f"{who}: {path}: point field {field}: {values.shape[0]} values for {len(pts)} points")
     return pts, tris, values
+
+
+def np_isfinite_all(a):
+    import numpy as np
+    return bool(np.isfinite(a).all())
 
 
 def section(pts, tris, z):

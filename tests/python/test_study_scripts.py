@@ -120,6 +120,33 @@ def stretch_dir(d, rows=None, head=STRETCH_HEAD):
     return d
 
 
+def vtp(path, n=40):
+    """A small triangle strip as flowsolver writes its membranes (VTK XML, appended raw data, zlib),
+    with a point field cell_id."""
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
+    pts = vtkPoints()
+    pts.SetData(numpy_to_vtk(np.random.default_rng(1).normal(size=(n, 3)), deep=True))
+    tris = vtkCellArray()
+    for k in range(n - 2):
+        tris.InsertNextCell(3, [k, k + 1, k + 2])
+    pd = vtkPolyData()
+    pd.SetPoints(pts)
+    pd.SetPolys(tris)
+    a = numpy_to_vtk(np.ones(n), deep=True)
+    a.SetName("cell_id")
+    pd.GetPointData().AddArray(a)
+    w = vtkXMLPolyDataWriter()
+    w.SetFileName(path)
+    w.SetInputData(pd)
+    w.SetDataModeToAppended()
+    w.EncodeAppendedDataOff()
+    if not w.Write():
+        raise OSError(path)
+
+
 def rewrite(path, old, new):
     with open(path) as f:
         text = f.read()
@@ -421,6 +448,14 @@ class S5(Base):
         before = files(self.tmp)
         self.refused(run("s5", "--run", run_dir or self.d, *args), *needles, before=before, where=self.tmp)
 
+    def test_good(self):
+        vtp(os.path.join(self.d, "cells_000000.vtp"))
+        rc, out, err = run("s5", "--run", self.d)
+        self.assertEqual(rc, 0, err)
+        for name in ("s5.csv", "s5.md", "s5_series.png", "s5_frames.png"):
+            self.assertTrue(os.path.getsize(os.path.join(self.tmp, name)) > 0, name)
+        self.assertFalse([n for n in os.listdir(self.tmp) if "tmp" in n])
+
     def test_bad_numbers(self):
         for opt, v in (("--past", "nan"), ("--past", "-inf"), ("--frames", "0"), ("--frames", "-3"),
                        ("--frames", "x")):
@@ -449,6 +484,20 @@ class S5(Base):
     def test_vtp_garbage(self):
         with open(os.path.join(self.d, "cells_000000.vtp"), "w") as f:
             f.write("<VTKFile garbage")
+        self.check("run/cells_000000.vtp", "VTK")
+
+    def test_vtp_that_crashes_vtk(self):
+        # one byte gone before the last array: VTK reads a block size from compressed data and
+        # dies (SIGSEGV or std::bad_alloc) inside the reader; the script must refuse, not crash
+        import re
+        path = os.path.join(self.d, "cells_000000.vtp")
+        vtp(path)
+        with open(path, "rb") as f:
+            data = f.read()
+        start = data.index(b"_", data.index(b"<AppendedData")) + 1
+        at = start + max(int(x) for x in re.findall(rb'offset="(\d+)"', data)) - 1
+        with open(path, "wb") as f:
+            f.write(data[:at] + data[at + 1:])
         self.check("run/cells_000000.vtp", "VTK")
 
     def test_pvd_no_file(self):
