@@ -33,6 +33,18 @@ SHELL := /bin/bash
 ROOT    := $(abspath $(CURDIR)/..)
 BUILD   ?= $(ROOT)/build
 RESULTS ?= $(ROOT)/results
+# The membrane parameter set of every study (docs/model/membrane.md): seed (the published model,
+# the paper's studies) or physiological (a red cell). A physiological study runs in its own tree,
+# $(RESULTS)/physiological/<study>-<preset>/, from its own rest shapes there (shapegen with
+# membrane.model = physiological), so the two sets' results never mix.
+MEMBRANE ?= seed
+ifeq ($(filter seed physiological,$(MEMBRANE)),)
+$(error MEMBRANE = "$(MEMBRANE)": expected seed or physiological)
+endif
+ifeq ($(MEMBRANE),physiological)
+override RESULTS := $(RESULTS)/physiological
+MEMBRANE_SET := --set membrane.model=physiological
+endif
 JOBS    ?= 2
 PYTHON  := /usr/bin/python3
 SHAPEGEN := $(BUILD)/shapegen/shapegen

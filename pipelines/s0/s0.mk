@@ -13,7 +13,7 @@ S0_DIR := $(CURDIR)/s0
 # $(1): output dir, $(2): config file, $(3): extra overrides
 define shapegen_rule
 $(1)/rbc.h5.checked: $(2) $(SHAPEGEN) $$(if $$(wildcard $(1)/rbc.h5),,s0-membrane-missing) | build
-	$(SHAPEGEN) $(2) --set output.dir=$(1) $(3)
+	$(SHAPEGEN) $(2) --set output.dir=$(1) $(3)$(if $(MEMBRANE_SET), $(MEMBRANE_SET))
 	touch $$@
 $(1)/rbc.h5: $(1)/rbc.h5.checked ;
 $(1)/rbc_profile.png: $(1)/rbc.h5 $(ROOT)/scripts/plot_profile.py

@@ -39,3 +39,16 @@ if ! diff -u "$expected" "$actual"; then
   exit 1
 fi
 echo "ok: make -n of ${#targets[@]} study targets gives the expected commands"
+# MEMBRANE=physiological: every study in its own tree from its own rest shapes; a bad value stops make
+mk() { env -i PATH="$PATH" HOME="${HOME:-/}" LC_ALL=C make -s -n -C "$src/pipelines" RESULTS=/R BUILD=/B "$@" 2>&1; }
+out=$(mk s6-quick MEMBRANE=physiological)
+grep -Eq -- "--set output.dir=/R/physiological/s0-quick +--set membrane.model=physiological" <<<"$out" \
+  || { echo "FAIL: MEMBRANE=physiological: no physiological rest shape in: $out"; exit 1; }
+grep -q -- "--study /R/physiological/s6-quick .*--membrane /R/physiological/s0-quick/rbc.h5" <<<"$out" \
+  || { echo "FAIL: MEMBRANE=physiological: S6 not in its own tree"; exit 1; }
+if grep -q -- "/R/s" <<<"$out"; then echo "FAIL: MEMBRANE=physiological touches the seed tree"; exit 1; fi
+out=$(mk s7-quick MEMBRANE=physiological)
+grep -q -- "--set membrane.model=physiological --set membrane.mu0=" <<<"$out" || { echo "FAIL: S7 physiological: $out"; exit 1; }
+out=$(mk s0 MEMBRANE=bogus) && { echo "FAIL: MEMBRANE=bogus accepted"; exit 1; }
+grep -q 'MEMBRANE = "bogus": expected seed or physiological' <<<"$out" || { echo "FAIL: MEMBRANE=bogus: $out"; exit 1; }
+echo "ok: MEMBRANE=physiological puts every study in its own tree; MEMBRANE=bogus is refused"
