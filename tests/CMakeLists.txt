@@ -136,3 +136,8 @@ set_tests_properties(reliability_inputs PROPERTIES LABELS "cli;reliability")
 add_test(NAME resume_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_outputs.sh $<TARGET_FILE:flowsolver>
          $<TARGET_FILE:shapegen>)
 set_tests_properties(resume_outputs PROPERTIES LABELS "cli;reliability")
+# The physiological membrane set end to end (shapegen membrane.model = physiological, stretch at
+# 0, 100, 200 pN: area and volume within 0.5 %).
+add_test(NAME stretch_physiological COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/stretch_physiological.sh
+         $<TARGET_FILE:shapegen> $<TARGET_FILE:stretch>)
+set_tests_properties(stretch_physiological PROPERTIES LABELS cli)
