@@ -66,9 +66,9 @@ def cli(main, argv=None):
 class ArgumentParser(argparse.ArgumentParser):
     """argparse with one line on an error (the script, the argument, what was expected), exit 2."""
 
-    def __init__(self, who, **kw):
+    def __init__(self, who=None, **kw):  # who None: a sub-command's parser (add_subparsers makes it)
         super().__init__(**kw)
-        self.who = who
+        self.who = who or self.prog
 
     def error(self, message):
         raise SystemExit(f"{self.who}: {message} (--help for the usage)")
@@ -329,9 +329,54 @@ def cell_frames(d, who):
 # HDF5 (flowsolver's cells.h5 and flow.h5)
 
 
+def _first_line(e):
+    text = str(e).strip()
+    return text.splitlines()[0] if text else type(e).__name__
+
+
+def _h5_walk(path, conn):
+    """In a child process (h5_file): open path and read every attribute and dataset; sends None or
+    the error. libhdf5 can crash the process on a corrupted file (SIGSEGV on a bad address): that
+    kills the child, not the report."""
+    import h5py
+    try:
+        with h5py.File(path, "r") as h:
+            def visit(obj):
+                for k in obj.attrs:
+                    obj.attrs[k]
+                if isinstance(obj, h5py.Dataset):
+                    obj[()]
+            visit(h)
+            h.visititems(lambda name, obj: visit(obj))
+    except Exception as e:  # noqa: BLE001 (h5py raises OSError, RuntimeError, ValueError, KeyError, ...)
+        conn.send(_first_line(e))
+        return
+    conn.send(None)
+
+
+def child_call(target, *args):
+    """target(*args, conn) in a forked child; (what it sent, its exit code); (None, code) where it
+    died before sending anything."""
+    import multiprocessing
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=target, args=(*args, send))
+    child.start()
+    send.close()
+    try:
+        result, sent = receive.recv(), True
+    except EOFError:
+        result, sent = None, False
+    child.join()
+    receive.close()
+    return result, sent, child.exitcode
+
+
 class h5_file:
     """`with h5_file(path, who) as h:` an HDF5 file opened for reading; a missing file, one that is
-    not HDF5 or is truncated, or a read error inside the block exits naming the file."""
+    not HDF5, is truncated or corrupted, or a read error inside the block exits naming the file.
+    The whole file is read once in a forked child first: a file on which libhdf5 crashes or h5py
+    raises (RuntimeError, ValueError, ... on corrupted metadata) is refused before it is opened here."""
 
     def __init__(self, path, who):
         self.path, self.who = path, who
@@ -340,11 +385,20 @@ class h5_file:
         import h5py
         if not os.path.exists(self.path):
             raise SystemExit(f"{self.who}: {self.path}: missing")
+        if not os.path.isfile(self.path):
+            raise SystemExit(f"{self.who}: {self.path}: not a file")
+        error, sent, code = child_call(_h5_walk, self.path)
+        if not sent:
+            raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (the HDF5 library died reading it, "
+                             f"exit {code}: corrupted?)")
+        if error is not None:
+            raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (truncated, corrupted or of another "
+                             f"format?): {error}")
         try:
             self.h = h5py.File(self.path, "r")
-        except OSError as e:
+        except Exception as e:  # noqa: BLE001 (as in _h5_walk)
             raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (truncated, or of another format?): "
-                             f"{str(e).splitlines()[0] if str(e) else type(e).__name__}")
+                             f"{_first_line(e)}")
         return self.h
 
     def __exit__(self, kind, value, tb):
@@ -352,8 +406,8 @@ class h5_file:
             self.h.close()
         except Exception:  # noqa: BLE001 (closing a file being read; the error below names it)
             pass
-        if kind is not None and issubclass(kind, OSError):
-            raise SystemExit(f"{self.who}: {self.path}: cannot read ({str(value).splitlines()[0] if str(value) else kind.__name__})")
+        if kind is not None and issubclass(kind, (OSError, RuntimeError, ValueError, KeyError, TypeError)):
+            raise SystemExit(f"{self.who}: {self.path}: cannot read ({_first_line(value)})")
         return False
 
 
@@ -370,7 +424,7 @@ def h5_dataset(h, name, path, who, length=None, finite=True):
                          f"{obj.shape}")
     try:
         a = np.asarray(obj[()], dtype=float)
-    except OSError as e:
+    except (OSError, RuntimeError, ValueError) as e:
         raise SystemExit(f"{who}: {path}: dataset {name}: cannot read ({str(e).splitlines()[0]})")
     if length is not None and a.size != length:
         raise SystemExit(f"{who}: {path}: dataset {name}: {a.size} values, expected {length} (as the other columns "
@@ -456,23 +510,11 @@ def _read_surface(path, field, conn):
 def surface(path, who, field=None):
     """(points N x 3, triangles M x 3, point field or None) of a .vtp (VTK's own reader, in a
     child process: a file that makes VTK abort is refused like any other bad file)."""
-    import multiprocessing
     if not os.path.exists(path):
         raise SystemExit(f"{who}: {path}: missing")
-    ctx = multiprocessing.get_context("fork")
-    receive, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=_read_surface, args=(path, field, send))
-    child.start()
-    send.close()
-    try:
-        result = receive.recv()
-    except EOFError:
-        result = None
-    child.join()
-    receive.close()
-    if result is None:
-        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's reader died on it, exit "
-                         f"{child.exitcode})")
+    result, sent, code = child_call(_read_surface, path, field)
+    if not sent:
+        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's reader died on it, exit {code})")
     if isinstance(result, str):
         raise SystemExit(f"{who}: {path}: {result}")
     pts, conn, values = result

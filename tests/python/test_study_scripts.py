@@ -161,6 +161,17 @@ def truncate(path):
         f.truncate(size // 2)
 
 
+def spoil_float_types(path):
+    """Every IEEE double's datatype message in an HDF5 file given an exponent size of 140 bits:
+    h5py then raises ValueError (not OSError) on the first attribute or dataset it reads."""
+    double = b"\x11\x20\x3f\x00\x08\x00\x00\x00\x00\x00\x40\x00\x34\x0b\x00\x34\xff\x03\x00\x00"
+    with open(path, "rb") as f:
+        data = f.read()
+    assert double in data, path
+    with open(path, "wb") as f:
+        f.write(data.replace(double, double[:13] + b"\x8c" + double[14:]))
+
+
 def h5_edit(path, fn):
     with h5py.File(path, "r+") as h:
         fn(h)
@@ -226,6 +237,12 @@ class S1(Base):
     def test_truncated(self):
         truncate(os.path.join(self.a, "cells.h5"))
         self.check("tau_2/cells.h5")
+
+    def test_corrupted_metadata(self):
+        # found by flipping bytes: h5py raised ValueError / RuntimeError (a traceback), libhdf5 even
+        # SIGSEGV; the file is now read through once in a child process first
+        spoil_float_types(os.path.join(self.a, "cells.h5"))
+        self.check("tau_2/cells.h5", "HDF5")
 
     def test_missing_attribute(self):
         h5_edit(os.path.join(self.a, "cells.h5"), lambda h: h.attrs.__delitem__("shear_stress_Pa"))
@@ -604,6 +621,10 @@ class CompareRuns(Base):
         with open(os.path.join(self.b, "flow.h5"), "w") as f:
             f.write("x")
         self.check("b/flow.h5")
+
+    def test_flow_corrupted_metadata(self):
+        spoil_float_types(os.path.join(self.b, "flow.h5"))
+        self.check("b/flow.h5", "HDF5")
 
     def test_flow_missing_dataset(self):
         h5_edit(os.path.join(self.b, "flow.h5"), lambda h: h.__delitem__("timeseries/dt"))
