@@ -372,6 +372,15 @@ def child_call(target, *args):
     return result, sent, child.exitcode
 
 
+def h5_problem(path):
+    """None when every attribute and dataset of the HDF5 file reads (in a forked child: libhdf5 may
+    crash on a corrupted file), else what went wrong (one line)."""
+    error, sent, code = child_call(_h5_walk, path)
+    if not sent:
+        return f"the HDF5 library died reading it, exit {code}: corrupted?"
+    return error
+
+
 class h5_file:
     """`with h5_file(path, who) as h:` an HDF5 file opened for reading; a missing file, one that is
     not HDF5, is truncated or corrupted, or a read error inside the block exits naming the file.
@@ -387,10 +396,7 @@ class h5_file:
             raise SystemExit(f"{self.who}: {self.path}: missing")
         if not os.path.isfile(self.path):
             raise SystemExit(f"{self.who}: {self.path}: not a file")
-        error, sent, code = child_call(_h5_walk, self.path)
-        if not sent:
-            raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (the HDF5 library died reading it, "
-                             f"exit {code}: corrupted?)")
+        error = h5_problem(self.path)
         if error is not None:
             raise SystemExit(f"{self.who}: {self.path}: not a readable HDF5 file (truncated, corrupted or of another "
                              f"format?): {error}")

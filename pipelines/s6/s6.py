@@ -199,12 +199,16 @@ def read_run(study, p, d):
         if f.read().strip() == "unstable":
             r["outcome"] = "unstable"
             try:  # the version that made it, where its cells.h5 was written before it stopped
-                with h5py.File(path, "r") as h:
-                    r["version"] = text(h.attrs.get("version", ""))
-            except OSError:
+                if os.path.exists(path) and runs.h5_problem(path) is None:
+                    with h5py.File(path, "r") as h:
+                        r["version"] = text(h.attrs.get("version", ""))
+            except (OSError, RuntimeError, ValueError, KeyError, TypeError, UnicodeDecodeError):
                 pass
             return r
     try:
+        problem = runs.h5_problem(path) if os.path.exists(path) else None
+        if problem is not None:  # corrupted: h5py raises RuntimeError / ValueError, libhdf5 may crash
+            raise OSError(problem)
         with h5py.File(path, "r") as h:
             ev = h["events"]
             r["outcome"] = text(ev.attrs["outcome"])
@@ -215,8 +219,12 @@ def read_run(study, p, d):
                 r["limit"] = float(ev.attrs["passage_limit_diameter_um"])
                 r["max_area"], _, r["limit_dilated"] = dilation(h, r["limit"])
             r["wall_gap"] = wall_gap(h)
-    except (OSError, KeyError) as e:
-        raise SystemExit(f"s6: {path}: cannot read the run's events ({e}); remove {done} to run it again")
+    except (OSError, KeyError, RuntimeError, ValueError, TypeError, IndexError, UnicodeDecodeError) as e:
+        raise SystemExit(f"s6: {path}: cannot read the run's events ({runs.one_line(e)}); remove {done} to run it "
+                         "again")
+    if r["outcome"] == "passed" and not r["t_outlet"] >= 0:
+        raise SystemExit(f"s6: {path}: dataset events/t_outlet: a passed run without an outlet time "
+                         f"({t!r}); remove {done} to run it again")
     if r["outcome"] not in ("passed",) + NOT_PASSED:
         raise SystemExit(f"s6: {path}: unexpected outcome '{r['outcome']}' in a finished run")
     return r

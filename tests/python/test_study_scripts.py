@@ -596,6 +596,39 @@ class S7(Base):
         self.check("ks_5/stretch.csv", "force_pN")
 
 
+class S6(Base):
+    """s6.py report's reading of a run's cells.h5 (the rest of s6.py: test_s6.py)."""
+
+    def setUp(self):
+        super().setUp()
+        for d, outcome, t in (("3.8", "passed", 0.5), ("2.8", "blocked", -1.0)):
+            out = os.path.join(self.tmp, "p_1000", f"d_{d}")
+            os.makedirs(out)
+            with open(os.path.join(out, "done"), "w") as f:
+                f.write("finished\n")
+            with h5py.File(os.path.join(out, "cells.h5"), "w") as h:
+                h.attrs["version"] = "test-1"
+                ev = h.create_group("events")
+                ev.attrs["outcome"] = outcome
+                ev.attrs["passage_limit_diameter_um"] = 2.724
+                ev["t_outlet"] = np.array([t, -1.0])
+
+    def check(self, *needles):
+        before = files(self.tmp)
+        self.refused(run("s6", "report", "--study", self.tmp, "--pressures", "1000"), *needles, before=before,
+                     where=self.tmp)
+
+    def test_corrupted_metadata(self):
+        spoil_float_types(os.path.join(self.tmp, "p_1000", "d_3.8", "cells.h5"))
+        self.check("d_3.8/cells.h5")
+
+    def test_passed_without_outlet_time(self):
+        def spoil(h):
+            h["events/t_outlet"][0] = math.nan
+        h5_edit(os.path.join(self.tmp, "p_1000", "d_3.8", "cells.h5"), spoil)
+        self.check("d_3.8/cells.h5", "t_outlet")
+
+
 class CompareRuns(Base):
     def setUp(self):
         super().setUp()
