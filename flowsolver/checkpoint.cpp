@@ -271,6 +271,19 @@ std::unique_ptr<Runner> Runner::resume(const std::string& path, const std::vecto
     r.monitor_ = std::make_unique<CellMonitor>(r.scene_);
     r.monitor_->load(f.group("cells"), path);
     r.monitor_->rebase_outputs(first_dir, r.dir_);
+    // one row per cell at every sample of the series, at the series' times (a table cut short,
+    // or rows of another run, would go on as if whole)
+    const auto& cr = r.monitor_->rows();
+    const size_t nc = r.scene_.cells->count();
+    if (cr.size() != rows * nc)
+      throw io::IoError(path + ": /cells/rows holds " + std::to_string(cr.size()) + " rows, expected " +
+                        std::to_string(rows * nc) + " (" + std::to_string(nc) + " cells at each of the " +
+                        std::to_string(rows) + " samples of /series)");
+    for (size_t k = 0; k < cr.size(); ++k)
+      if (cr[k].time != r.series_.time[k / nc] || cr[k].cell != static_cast<int>(k % nc) + 1)
+        throw io::IoError(path + ": /cells/rows: row " + std::to_string(k) + " (cell " + std::to_string(cr[k].cell) +
+                          ", t = " + g9(cr[k].time) + " ms) is not cell " + std::to_string(k % nc + 1) + " at the " +
+                          "sample t = " + g9(r.series_.time[k / nc]) + " ms of /series");
     // every node id of every cell names a membrane particle of that cell
     for (size_t c = 0; c < r.scene_.cells->count(); ++c)
       for (auto id : r.scene_.cells->node_ids(c)) {

@@ -40,7 +40,7 @@ else echo "FAIL bad_checkpoint: rc=$rc $out"; fails=$((fails + 1)); fi
 # issue #13, item 3: garbage surface files (gmsh threw a std::string: SIGABRT)
 head -c 3000 /dev/urandom >"$work/garbage.stl"
 head -c 3000 /dev/urandom >"$work/garbage.msh"
-expect_error garbage_stl "garbage.stl: gmsh cannot read it" --set geometry.type=surface --set surface.file="$work/garbage.stl"
+expect_error garbage_stl "garbage.stl: binary STL: the header at offset 0 gives" --set geometry.type=surface --set surface.file="$work/garbage.stl"
 expect_error garbage_msh "garbage.msh: gmsh cannot read it" --set geometry.type=surface --set surface.file="$work/garbage.msh"
 # a well-formed STL (a tetrahedron) with a NaN corner (fuzz_surface found non-finite coordinates
 # going into the node merge; gmsh 4.11's STL reader itself already leaves this one open)

@@ -92,12 +92,15 @@ for t in flowsolver shapegen; do
 done
 
 # ---- sizes: the cells are in the run's size estimate, checked before anything large exists
+# (the CPU time of the refusal, user + system: a machine busy with other tests stretches the wall time)
+TIMEFORMAT='%U %S'
 for n in 10000000 2147483647 100000; do
-  t0=$(date +%s.%N)
   expect "cells_$n" 2 "cells of 162 nodes" "$work/o_c$n" "$fs" --set cells.layout=train --set cells.count=$n \
     --set cells.membrane_file="$work/m/rbc.h5" --set run.output_dir="$work/o_c$n"
-  s=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
-  awk -v s="$s" 'BEGIN { exit !(s < 1.0) }' && ok "cells_$n refused in $s s" || fail "cells_$n: refused after $s s (want < 1 s)"
+  cpu=$( { time "$fs" --set cells.layout=train --set cells.count=$n --set cells.membrane_file="$work/m/rbc.h5" \
+             --set run.output_dir="$work/o_c$n" >/dev/null 2>&1; } 2>&1 | awk '{ printf "%.2f", $1 + $2 }')
+  awk -v s="$cpu" 'BEGIN { exit !(s < 1.0) }' && ok "cells_$n refused after $cpu s of CPU" \
+    || fail "cells_$n: refused after $cpu s of CPU (want < 1 s)"
 done
 expect samples 2 "time-series samples and" "$work/o_s" "$fs" --set geometry.type=channel --set run.end_time=1e6 \
   --set run.output_dir="$work/o_s"
@@ -213,6 +216,16 @@ with h5py.File(sys.argv[1], "r+") as h:
     s[name] = v
 PY
 done
+# a run with a cell: its /cells/rows cut by one row
+cp "$work/p/run2/checkpoint.h5" "$work/ck_cells.h5"
+/usr/bin/python3 - "$work/ck_cells.h5" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r+") as h:
+    v = h["cells/rows"][()][:-1]
+    del h["cells/rows"]
+    h["cells/rows"] = v
+PY
+expect checkpoint_cells_rows 2 "/cells/rows holds" "" "$fs" --resume "$work/ck_cells.h5" --set run.output_dir="$work/o_ck3"
 expect checkpoint_short_column 2 "column dt holds" "" "$fs" --resume "$work/ck_short.h5" --set run.output_dir="$work/o_ck1"
 expect checkpoint_time_order 2 "column time: row 1" "" "$fs" --resume "$work/ck_order.h5" --set run.output_dir="$work/o_ck2"
 
