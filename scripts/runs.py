@@ -354,28 +354,53 @@ def _h5_walk(path, conn):
     conn.send(None)
 
 
-def child_call(target, *args):
-    """target(*args, conn) in a forked child; (what it sent, its exit code); (None, code) where it
-    died before sending anything."""
+READ_TIMEOUT_S = float(os.environ.get("RBC_READ_TIMEOUT_S", "60"))  # the tests shorten it
+
+
+def _child_main(target, args, conn, mem_bytes):
+    import resource
+    if mem_bytes:  # a size read from a corrupted file must fail (MemoryError), not exhaust the machine
+        try:
+            with open("/proc/self/statm") as f:
+                mapped = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            resource.setrlimit(resource.RLIMIT_AS, (mapped + mem_bytes, resource.RLIM_INFINITY))
+        except (OSError, ValueError):
+            pass
+    target(*args, conn)
+
+
+def child_call(target, *args, path=None):
+    """target(*args, conn) in a forked child, with a time limit (READ_TIMEOUT_S plus 1 s per 20 MB
+    of `path`) and an address-space limit (2 GB plus 50 times the file's size beyond what is mapped
+    at the fork); (what it sent, whether it sent anything, its exit code or 'timeout'). A library
+    that crashes, loops or allocates without end on a corrupted file costs the child, not the report."""
     import multiprocessing
+    size = os.path.getsize(path) if path and os.path.exists(path) else 0
     ctx = multiprocessing.get_context("fork")
     receive, send = ctx.Pipe(duplex=False)
-    child = ctx.Process(target=target, args=(*args, send))
+    child = ctx.Process(target=_child_main, args=(target, args, send, 2 * 2**30 + 50 * size))
     child.start()
     send.close()
-    try:
-        result, sent = receive.recv(), True
-    except EOFError:
-        result, sent = None, False
+    result, sent, code = None, False, None
+    if receive.poll(READ_TIMEOUT_S + size / 20e6):
+        try:
+            result, sent = receive.recv(), True
+        except EOFError:
+            pass
+    else:
+        child.kill()
+        code = "timeout"
     child.join()
     receive.close()
-    return result, sent, child.exitcode
+    return result, sent, code if code is not None else child.exitcode
 
 
 def h5_problem(path):
     """None when every attribute and dataset of the HDF5 file reads (in a forked child: libhdf5 may
     crash on a corrupted file), else what went wrong (one line)."""
-    error, sent, code = child_call(_h5_walk, path)
+    error, sent, code = child_call(_h5_walk, path, path=path)
+    if code == "timeout":
+        return f"the HDF5 library did not finish reading it in {READ_TIMEOUT_S + os.path.getsize(path) / 20e6:.0f} s: corrupted?"
     if not sent:
         return f"the HDF5 library died reading it, exit {code}: corrupted?"
     return error
@@ -518,9 +543,10 @@ def surface(path, who, field=None):
     child process: a file that makes VTK abort is refused like any other bad file)."""
     if not os.path.exists(path):
         raise SystemExit(f"{who}: {path}: missing")
-    result, sent, code = child_call(_read_surface, path, field)
+    result, sent, code = child_call(_read_surface, path, field, path=path)
     if not sent:
-        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's reader died on it, exit {code})")
+        raise SystemExit(f"{who}: {path}: not a readable VTK surface (VTK's reader "
+                         + ("did not finish" if code == "timeout" else f"died on it, exit {code}") + ")")
     if isinstance(result, str):
         raise SystemExit(f"{who}: {path}: {result}")
     pts, conn, values = result

@@ -31,10 +31,11 @@ def script(name):
     raise FileNotFoundError(name)
 
 
-def run(name, *args, cwd=None):
-    env = dict(os.environ, PYTHONPATH=SCRIPTS, MPLBACKEND="Agg")
+def run(name, *args, cwd=None, timeout=120):
+    # RBC_READ_TIMEOUT_S: runs.py's limit on a child reading one file (60 s) made short for the tests
+    env = dict(os.environ, PYTHONPATH=SCRIPTS, MPLBACKEND="Agg", RBC_READ_TIMEOUT_S="10")
     p = subprocess.run([sys.executable, script(name), *map(str, args)], capture_output=True, text=True, env=env,
-                       cwd=cwd, timeout=120)
+                       cwd=cwd, timeout=timeout)
     return p.returncode, p.stdout, p.stderr
 
 
@@ -711,6 +712,36 @@ class PlotCells(Base):
     def test_missing_dataset(self):
         h5_edit(os.path.join(self.d, "cells.h5"), lambda h: h.__delitem__("events/t_narrowest"))
         self.check("run/cells.h5", "events/t_narrowest")
+
+    def test_library_crash(self):
+        # the version string's length in the global heap made 2^36: libhdf5 died with SIGSEGV inside
+        # the script (found by flipping bytes); now it dies in runs.py's child and the file is refused
+        import struct
+        path = os.path.join(self.d, "cells.h5")
+        with open(path, "rb") as f:
+            data = f.read()
+        at = data.index(b"rbcflow test")
+        if data[at - 8:at] != struct.pack("<Q", 12):
+            self.skipTest("this HDF5 library lays the global heap out otherwise")
+        with open(path, "wb") as f:
+            f.write(data[:at - 8] + struct.pack("<Q", 2 ** 36) + data[at:])
+        self.check("run/cells.h5", "HDF5")
+
+    def test_huge_element_size(self):
+        # the version string's character size made 0x3a000001 bytes: reading it had allocated ~11 GB
+        # and not finished in 120 s; the child's address-space limit makes it fail at once
+        path = os.path.join(self.d, "cells.h5")
+        with open(path, "rb") as f:
+            data = bytearray(f.read())
+        at = data.index(b"version\x00") + 8
+        if data[at:at + 16] != bytes([25, 1, 0, 0, 16, 0, 0, 0, 16, 0, 0, 0, 1, 0, 0, 0]):
+            self.skipTest("this HDF5 library writes the attribute's datatype otherwise")
+        data[at + 15] = 58
+        with open(path, "wb") as f:
+            f.write(bytes(data))
+        before = files(self.tmp)
+        self.refused(run("plot_cells", self.d, self.png, timeout=60), "run/cells.h5", "HDF5", before=before,
+                     where=self.tmp)
 
     def test_events_short(self):
         def spoil(h):
