@@ -26,7 +26,8 @@ WHO = "plot_cells.py"
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
-        raise SystemExit(f"{WHO}: expected RUN_DIR OUT_PNG, got {len(argv)} argument(s) (usage: plot_cells.py RUN_DIR OUT_PNG)")
+        raise SystemExit(f"{WHO}: expected RUN_DIR OUT_PNG, got {len(argv)} argument(s) "
+                         "(usage: plot_cells.py RUN_DIR OUT_PNG)")
     run, out = argv
     path = os.path.join(run, "cells.h5")
     with runs.h5_file(path, WHO) as f:

@@ -400,7 +400,8 @@ def h5_problem(path):
     crash on a corrupted file), else what went wrong (one line)."""
     error, sent, code = child_call(_h5_walk, path, path=path)
     if code == "timeout":
-        return f"the HDF5 library did not finish reading it in {READ_TIMEOUT_S + os.path.getsize(path) / 20e6:.0f} s: corrupted?"
+        limit = READ_TIMEOUT_S + os.path.getsize(path) / 20e6
+        return f"the HDF5 library did not finish reading it in {limit:.0f} s: corrupted?"
     if not sent:
         return f"the HDF5 library died reading it, exit {code}: corrupted?"
     return error
@@ -630,8 +631,8 @@ class Outputs:
     def figure(self, path, fig, dpi=110):
         kind = os.path.splitext(path)[1][1:].lower() or "png"
         if kind not in fig.canvas.get_supported_filetypes():
-            raise SystemExit(f"{self.who}: {path}: not a figure format matplotlib writes (.{kind}); expected .png, .pdf "
-                             "or .svg")
+            raise SystemExit(f"{self.who}: {path}: not a figure format matplotlib writes (.{kind}); expected .png, "
+                             ".pdf or .svg")
         self._write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=kind))
 
     def __exit__(self, kind, value, tb):

@@ -48,7 +48,8 @@ def main(argv=None):
     ap = runs.ArgumentParser(WHO, description=__doc__.split("\n")[0])
     ap.add_argument("--run", required=True)
     ap.add_argument("--out", default=None)
-    ap.add_argument("--past", type=runs.nonnegative, default=5.0, help="um past the narrow section's end (the stop rule)")
+    ap.add_argument("--past", type=runs.nonnegative, default=5.0,
+                    help="um past the narrow section's end (the stop rule)")
     ap.add_argument("--frames", type=runs.positive_int, default=6)
     ap.add_argument("--preset", default="")
     a = ap.parse_args(argv)
