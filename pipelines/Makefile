@@ -122,6 +122,13 @@ fuzz: deps
 	    corpus-$$t 2>&1 | grep -v '^#[0-9]' | tail -n 12; exit $${PIPESTATUS[0]}) || exit 1; \
 	done
 
+# A run as a movie (scripts/make_movie.sh: pvbatch renders every output, ffmpeg assembles an MP4
+# and a GIF): make -C pipelines movie RUN=<run directory> [MOVIE=<output base>] [TITLE=<text>]
+.PHONY: movie
+movie: $(PVSTAMP)
+	$(if $(RUN),,$(error movie: set RUN=<run directory>, e.g. RUN=$(RESULTS)/s2-quick))
+	BUILD=$(BUILD) $(ROOT)/scripts/make_movie.sh $(RUN) $(or $(MOVIE),$(RUN)/movie) "$(or $(TITLE),$(notdir $(RUN)))"
+
 # The tests too long for the suite (label long: S2 at the quick preset with five cells, and one
 # cell blocked by a long 2.5 um section; about 11 and 26 minutes alone on 2 cores), one after the other.
 test-long: build

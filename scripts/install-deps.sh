@@ -14,7 +14,7 @@ for opt in "$@"; do
   case $opt in
     --with-paraview)
       with_paraview=1
-      pkgs+=(paraview xvfb xauth libgl1-mesa-dri)
+      pkgs+=(paraview xvfb xauth libgl1-mesa-dri ffmpeg)
       ;;
     --with-clang) pkgs+=(clang libclang-rt-14-dev libomp-dev) ;;  # libFuzzer, sanitizers, OpenMP for clang
     *) echo "install-deps: unknown option '$opt' (--with-paraview, --with-clang)" >&2; exit 2 ;;

@@ -141,3 +141,7 @@ set_tests_properties(resume_outputs PROPERTIES LABELS "cli;reliability")
 add_test(NAME stretch_physiological COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/stretch_physiological.sh
          $<TARGET_FILE:shapegen> $<TARGET_FILE:stretch>)
 set_tests_properties(stretch_physiological PROPERTIES LABELS cli)
+# A run as a movie (make -C pipelines movie: pvbatch frames, ffmpeg MP4 and GIF) on a tiny run.
+add_test(NAME movie_renders_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/movie_test.sh
+         $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(movie_renders_run PROPERTIES LABELS paraview RESOURCE_LOCK xvfb)
