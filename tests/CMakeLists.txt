@@ -82,7 +82,7 @@ gtest_discover_tests(shear_tests TEST_FILTER "-ShearFlow.*" PROPERTIES LABELS ce
 # sweep end to end through make (two 2-thread runs, ~6 minutes), and LAUNCHER=slurm on a
 # one-node Slurm cluster started for the test (needs root; installs slurm-wlm and munge).
 add_test(NAME s6_analysis COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_s6.py)
-set_tests_properties(s6_analysis PROPERTIES LABELS unit)
+set_tests_properties(s6_analysis PROPERTIES LABELS "unit;reliability")
 add_test(NAME s6_pipeline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/s6_pipeline.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(s6_pipeline PROPERTIES LABELS study PROCESSORS 2 TIMEOUT 1500 COST 4000 RESOURCE_LOCK build_tree)
 add_test(NAME s6_slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_sweep.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
@@ -109,7 +109,7 @@ set_tests_properties(s3_analysis PROPERTIES LABELS unit)
 # plot_cells, plot_profile and runs.py): exit 2 with one line naming the file and item, no traceback,
 # nothing written.
 add_test(NAME study_scripts_bad_input COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_study_scripts.py)
-set_tests_properties(study_scripts_bad_input PROPERTIES LABELS unit TIMEOUT 600)
+set_tests_properties(study_scripts_bad_input PROPERTIES LABELS "unit;reliability" TIMEOUT 600)
 add_test(NAME contact_coverage COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_contact_coverage.py)
 set_tests_properties(contact_coverage PROPERTIES LABELS unit)
 # Issue #10 (S4): the per-edge bending diagnostic scripts/bending_modes.py on exact small meshes.
