@@ -57,12 +57,8 @@ MembraneModuli moduli_from_config(const config::Config& cfg) {
 }
 
 MembraneReference stress_free_reference(const Topology& t, ConstPointsRef shape) {
-  MembraneReference r;
-  r.spring_length = edge_lengths(t, shape);
-  r.triangle_area = triangle_areas(t, shape);
+  MembraneReference r = MembraneReference::from_sphere(t, shape, 1.0);  // lengths, areas, A0, V0 of the shape
   r.rest_angle = hinge_angles(t, shape);
-  for (double a : r.triangle_area) r.A0 += a;
-  r.V0 = enclosed_volume(t, shape);
   return r;
 }
 

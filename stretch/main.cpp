@@ -100,8 +100,9 @@ int run(const config::Config& cfg) {
   prov.mu = mu / N_per_m;
   prov.compliance = stretch::linear_axial_compliance(mu, extent(file.rest, frame.pull),
                                                     cfg.real("load.contact_diameter") / 2) * pN;
-  std::printf("membrane %s: %d nodes, K_S %.4g N/m (lattice shear modulus %.4g uN/m), A0 %.3f um^2, V0 %.3f um^3\n",
-              mf.c_str(), topo->num_nodes, file.moduli.K_S / N_per_m, prov.mu * 1e6, file.ref.A0, file.ref.V0);
+  std::printf("membrane %s: %d nodes, %s springs (shear modulus %.4g uN/m), A0 %.3f um^2, V0 %.3f um^3\n",
+              mf.c_str(), topo->num_nodes, to_string(file.moduli.stretching).c_str(), prov.mu * 1e6, file.ref.A0,
+              file.ref.V0);
   std::printf("beads: %zu + %zu nodes within %.3g um of the ends along (%.3f %.3f %.3f); %zu forces up to %.4g pN\n",
               patches.plus.size(), patches.minus.size(), cfg.real("load.contact_diameter") / 2, frame.pull.x(),
               frame.pull.y(), frame.pull.z(), forces.size(), forces.back() / pN);

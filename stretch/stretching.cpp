@@ -180,6 +180,5 @@ double linear_axial_compliance(double mu, double axial, double contact_radius) {
   return std::log(axial / contact_radius) / (2 * M_PI * mu);
 }
 
-double lattice_shear_modulus(double K_S) { return std::sqrt(3.0) * K_S / 4; }
 
 }  // namespace rbc::stretch

@@ -77,8 +77,4 @@ std::vector<double> force_list(double force_max, int steps);
 // d(axial)/dF = ln(D / a) / (2 pi mu).
 double linear_axial_compliance(double mu, double axial, double contact_radius);
 
-// The 2D shear modulus of a harmonic spring network on an equilateral triangular lattice:
-// mu = sqrt(3) K_S / 4.
-double lattice_shear_modulus(double K_S);
-
 }  // namespace rbc::stretch

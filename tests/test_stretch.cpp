@@ -87,7 +87,7 @@ TEST(Stretch, MeshShearModulusIsTheLatticeValue) {
     const double E = m.energies(x).get("stretching");
     const double area = surface_area(*topo, s.x);
     const double mu_mesh = E / ((16.0 / 15.0) * area * e * e);
-    const double mu_lattice = stretch::lattice_shear_modulus(m.moduli().K_S);
+    const double mu_lattice = m.moduli().shear_modulus();  // sqrt(3) K_S / 4 for harmonic springs;
     std::printf("%d nodes: mu from the mesh %.5g, lattice sqrt(3) K_S / 4 = %.5g nN/um (ratio %.4f)\n", nodes,
                 mu_mesh, mu_lattice, mu_mesh / mu_lattice);
     EXPECT_NEAR(mu_mesh / mu_lattice, 1.0, 0.05);
@@ -218,7 +218,7 @@ TEST(Stretch, SmallForceStretchMatchesLinearElasticity) {
   const double s0 = 2 * s1 - s2;
   const double sa = (r.rows[1].axial - r.rows[0].axial) / (0.5 * pN);
   const double lin = hessian_axial_compliance(*c.m, r.shapes[0], patches, frame);
-  const double flat = stretch::linear_axial_compliance(stretch::lattice_shear_modulus(c.m->moduli().K_S),
+  const double flat = stretch::linear_axial_compliance(c.m->moduli().shear_modulus(),
                                                        r.rows[0].axial, 1.0);
   std::printf("residuals %.2g %.2g %.2g pN\n", r.rows[0].max_residual / pN, r.rows[1].max_residual / pN, r.rows[2].max_residual / pN);
   std::printf("d(bead distance)/dF: minimiser %.4g (0.5 pN), %.4g (1 pN), %.4g (F -> 0); Hessian linear response %.4g um/pN; "
