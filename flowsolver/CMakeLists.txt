@@ -1,6 +1,7 @@
 add_library(flowsolver_lib
   geometry.cpp
   gmsh_surface.cpp
+  isolated_call.cpp
   surface_query_cgal.cpp
   seeding.cpp
   sph_solver.cpp

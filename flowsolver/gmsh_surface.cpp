@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <numbers>
 #include <queue>
 #include <sstream>
@@ -18,26 +19,48 @@
 #include <unordered_map>
 
 #include "geometry.hpp"
+#include "isolated_call.hpp"
 #include "rbc/membrane_terms.hpp"
 
 namespace rbc::flow {
 namespace {
 
-// gmsh::initialize() sets OpenMP to one thread and leaves it so: restore it on exit.
+// One gmsh use at a time, on a cleared model. gmsh is initialised once per process: every
+// initialize/finalize pair leaves memory behind inside gmsh 4.8 (reachable, so no leak report),
+// growing faster than linearly with the number of pairs (2 000 pairs: +28 MB; under ASan the
+// surface fuzzer reached its 2 GB limit after ~11 000). A cleared model (gmsh::clear deletes every
+// model with its OpenCASCADE data) gives the same mesh as a fresh initialisation: the flow tests
+// build the capillary twice in one process and compare. Each session sets every option it
+// depends on. gmsh::initialize() sets OpenMP to one thread and leaves it so: restore it on exit.
 class GmshSession {
  public:
-  GmshSession() : threads_(omp_get_max_threads()) {
-    gmsh::initialize(0, nullptr, false);
+  GmshSession() : lock_(mutex()), threads_(omp_get_max_threads()) {
+    static const bool initialised = [] {
+      gmsh::initialize(0, nullptr, false);
+      return true;
+    }();
+    (void)initialised;
     gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::clear();
     gmsh::option::setNumber("General.NumThreads", 1);  // meshing with threads is not reproducible
     gmsh::option::setNumber("Mesh.MaxNumThreads2D", 1);
   }
   ~GmshSession() {
-    gmsh::finalize();
+    try {
+      gmsh::clear();
+    } catch (...) {  // a destructor must not throw; the next session clears again
+    }
     omp_set_num_threads(threads_);
   }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
 
  private:
+  static std::mutex& mutex() {
+    static std::mutex m;  // gmsh's state is global and not thread-safe
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
   int threads_;
 };
 
@@ -207,12 +230,15 @@ WallSurface build_capillary_surface(const CapillaryProfile& prof, double mesh_si
 namespace {
 constexpr double kMaxCoordinate = 1e6;  // um: 1 m; beyond it the wall's geometry is not resolved in double
 
-bool ends_with_stl(const std::string& path) {
-  if (path.size() < 4) return false;
+// The file's extension, lower case ("" if it has none of 3 letters).
+std::string extension(const std::string& path) {
+  if (path.size() < 4 || path[path.size() - 4] != '.') return "";
   std::string ext = path.substr(path.size() - 4);
   for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return ext == ".stl";
+  return ext;
 }
+
+bool ends_with_stl(const std::string& path) { return extension(path) == ".stl"; }
 
 void check_coordinate(const std::string& path, double v, const std::string& where) {
   if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate)
@@ -309,27 +335,72 @@ void check_stl_coordinates(const std::string& path) {
   }
 }
 
+namespace {
+static_assert(sizeof(Triangle) == 12, "triangles travel from the reading process as 3 ints");
+
+// gmsh reads the file in a child process (call_isolated): its readers crash on some malformed
+// files (a segfault in MSH 2.2's partition conversion, found by fuzz_surface_file), and a crash
+// must become an error naming the file. The nodes and triangles come back as bytes.
+void read_surface_isolated(const std::string& path, Points& x, std::vector<Triangle>& tris) {
+  const std::string bytes = call_isolated(path + ": gmsh's reader", [&path] {
+    GmshSession session;
+    // gmsh's API reports errors by throwing std::string (4.8) as well as std::exception.
+    // merge (into the cleared model), not open: gmsh 4.8's open leaves its "busy" lock set when
+    // a reader throws, and every later open in the process then reads nothing.
+    try {
+      gmsh::merge(path);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": gmsh cannot read it: " + e.what());
+    } catch (const std::string& e) {
+      throw std::runtime_error(path + ": gmsh cannot read it: " + e);
+    }
+    Points xs;
+    std::vector<Triangle> ts;
+    try {
+      extract_triangles(xs, ts);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": " + e.what());
+    } catch (const std::string& e) {
+      throw std::runtime_error(path + ": gmsh: " + e);
+    }
+    const std::uint64_t n = static_cast<std::uint64_t>(xs.cols()), m = ts.size();
+    std::string out(16 + 24 * n + 12 * m, '\0');
+    std::memcpy(out.data(), &n, 8);
+    std::memcpy(out.data() + 8, &m, 8);
+    if (n > 0) std::memcpy(out.data() + 16, xs.data(), 24 * n);
+    if (m > 0) std::memcpy(out.data() + 16 + 24 * n, ts.data(), 12 * m);
+    return out;
+  });
+  std::uint64_t n = 0, m = 0;
+  if (bytes.size() >= 16) {
+    std::memcpy(&n, bytes.data(), 8);
+    std::memcpy(&m, bytes.data() + 8, 8);
+  }
+  if (bytes.size() < 16 || n > bytes.size() / 24 || m > bytes.size() / 12 || bytes.size() != 16 + 24 * n + 12 * m)
+    throw std::runtime_error(path + ": gmsh's reading process answered " + std::to_string(bytes.size()) +
+                             " bytes, not a surface");
+  x.resize(3, static_cast<Eigen::Index>(n));
+  tris.resize(m);
+  if (n > 0) std::memcpy(x.data(), bytes.data() + 16, 24 * n);
+  if (m > 0) std::memcpy(tris.data(), bytes.data() + 16 + 24 * n, 12 * m);
+  for (const auto& t : tris)
+    for (int v : t)
+      if (v < 0 || static_cast<std::uint64_t>(v) >= n)
+        throw std::runtime_error(path + ": a triangle names node " + std::to_string(v) + " of " + std::to_string(n));
+}
+}  // namespace
+
 WallSurface load_surface(const std::string& path, bool periodic_x) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": surface file not found");
+  // gmsh picks its reader by extension and reads any other file as a .geo script, which can run
+  // shell commands (SystemCall): only the two mesh formats are opened.
+  if (const std::string ext = extension(path); ext != ".stl" && ext != ".msh")
+    throw std::runtime_error(path + ": a surface file must be an STL (.stl) or a gmsh mesh (.msh); got " +
+                             (ext.empty() ? std::string("no such extension") : "'" + ext + "'"));
   check_stl_coordinates(path);  // gmsh aborts (an assertion in its R-tree) on a non-finite one
-  GmshSession session;
-  // gmsh's API reports errors by throwing std::string (4.8) as well as std::exception
-  try {
-    gmsh::open(path);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": gmsh cannot read it: " + e.what());
-  } catch (const std::string& e) {
-    throw std::runtime_error(path + ": gmsh cannot read it: " + e);
-  }
   Points x;
   std::vector<Triangle> tris;
-  try {
-    extract_triangles(x, tris);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
-  } catch (const std::string& e) {
-    throw std::runtime_error(path + ": gmsh: " + e);
-  }
+  read_surface_isolated(path, x, tris);
   if (tris.empty()) throw std::runtime_error(path + ": holds no triangles (a closed triangulated surface is expected)");
   for (Eigen::Index i = 0; i < x.cols(); ++i)
     if (!x.col(i).allFinite() || x.col(i).cwiseAbs().maxCoeff() > kMaxCoordinate)

@@ -1,8 +1,11 @@
 // libFuzzer target: a user's wall surface file through gmsh's own readers (load_surface), the
 // STL pre-check included. The first byte picks the format (.stl or .msh) and periodic_x; the
 // rest is the file's content. load_surface must return or throw std::exception (gmsh aborted on a
-// NaN vertex of an STL: an assertion in its R-tree); a surface it returns must have finite nodes
-// within the coordinate bound, build its queries and answer them with a finite distance.
+// NaN vertex of an STL: an assertion in its R-tree; it segfaults on an MSH 2.2 element with
+// partition tags, now caught in the child process that reads the file); a surface it returns
+// must have finite nodes within the coordinate bound, build its queries and answer them with a
+// finite distance. gmsh is initialised once per process: a fresh initialisation per input grew
+// the fuzzer past its 2 GB limit after ~11 000 inputs.
 #include <unistd.h>
 
 #include <cmath>

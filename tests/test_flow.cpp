@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -13,6 +14,7 @@
 
 #include "rbc/membrane_terms.hpp"
 #include "runner.hpp"
+#include "isolated_call.hpp"
 
 using namespace rbc;
 namespace fs = std::filesystem;
@@ -248,6 +250,58 @@ TEST(UnstableRun, MessageNamesTheLowestPressureAndTheBackgroundPressure) {
       EXPECT_EQ(msg.find("negative"), std::string::npos) << msg;
     }
   }
+}
+
+// gmsh is initialised once per process (each initialize/finalize pair leaks inside gmsh 4.8) and
+// every use starts from a cleared model: a capillary built after other gmsh work (another
+// profile at another mesh size, a user's surface file, a file gmsh cannot read) is the same
+// mesh to the last bit, and a surface file read after a failed one is read whole.
+TEST(UserSurface, GmshUsesDoNotLeakIntoEachOther) {
+  const flow::CapillaryProfile prof({20.0, 10.0, 10.0, 6.8, 3.2, 0.0, 10.0});
+  const auto first = flow::build_capillary_surface(prof, 0.5);
+  const flow::CapillaryProfile other({16.0, 8.0, 8.0, 5.0, 4.0, 1.0, 8.0});
+  const auto between = flow::build_capillary_surface(other, 0.8);
+  (void)flow::load_surface(ascii_stl(between, "between"), true);
+  // a file gmsh's reader throws on leaves nothing behind either
+  const std::string garbage = tmpdir("garbage_msh") + ".msh";
+  {
+    std::ofstream f(garbage);
+    f << "$MeshFormat\nnot a mesh\n";
+  }
+  EXPECT_THROW((void)flow::load_surface(garbage, false), std::runtime_error);
+  const std::string stl = ascii_stl(first, "after_garbage");
+  const auto reread = flow::load_surface(stl, true);
+  EXPECT_EQ(reread.triangles.size(), first.triangles.size());
+  const auto again = flow::build_capillary_surface(prof, 0.5);
+  ASSERT_EQ(first.x.cols(), again.x.cols());
+  EXPECT_TRUE((first.x.array() == again.x.array()).all());
+  EXPECT_EQ(first.triangles, again.triangles);
+  EXPECT_EQ(first.cap, again.cap);
+  EXPECT_NE(first.x.cols(), between.x.cols());
+}
+
+// A library call in a child process: its answer comes back whole, its exception as an error
+// with the same text, its crash as an error with the signal's name; the parent goes on.
+TEST(IsolatedCall, AnswersErrorsAndCrashes) {
+  std::string big(300000, 'x');  // more than a pipe holds
+  big[12345] = '\0';
+  EXPECT_EQ(flow::call_isolated("copy", [&big] { return big; }), big);
+  try {
+    (void)flow::call_isolated("throw", []() -> std::string { throw std::runtime_error("f.msh: unreadable"); });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "f.msh: unreadable");
+  }
+  try {
+    (void)flow::call_isolated("f.msh: the reader", []() -> std::string {
+      std::raise(SIGSEGV);
+      return "unreachable";
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "f.msh: the reader crashed (SIGSEGV, signal 11)");
+  }
+  EXPECT_EQ(flow::call_isolated("after", [] { return std::string("still here"); }), "still here");
 }
 
 // A user's closed surface (here: the gmsh capillary written as ASCII STL) seeds like the

@@ -52,6 +52,20 @@ expect_error garbage_msh "garbage.msh: gmsh cannot read it" --set geometry.type=
   done; echo "endsolid t"; } >"$work/nan.stl"
 expect_error nan_stl "nan.stl:20: vertex: coordinate nan: expected a finite number within +-1e6 um" --set geometry.type=surface --set surface.file="$work/nan.stl"
 
+# a surface file of another format is refused before gmsh opens it: gmsh reads an unknown
+# extension as a .geo script, whose SystemCall runs a shell command
+printf 'SystemCall "touch %s";\n' "$work/geo_ran" >"$work/script.geo"
+expect_error geo_surface "script.geo: a surface file must be an STL (.stl) or a gmsh mesh (.msh); got '.geo'" --set geometry.type=surface --set surface.file="$work/script.geo"
+if [ -e "$work/geo_ran" ]; then echo "FAIL geo_surface: the .geo script ran"; fails=$((fails + 1)); fi
+
+# an MSH 2.2 file with a partitioned element: gmsh 4.8's reader segfaults in its partition
+# conversion (found by fuzz_surface_file); the file is read in a child process, so the run
+# ends with an error naming it
+printf '%s\n' '$MeshFormat' '2.2 0 8' '$Nodes' 8 '1 0 0 0' '2 10 0 0' '3 10 10 0' '4 0 10 0' '5 0 2 05' \
+  '6 10 0 10' '7 10 10 10' '8 0 10 10' '$Elements' '7 2 2 1 1 2 3 7' '8 2 8 2 2 1 1 2 7 6' '9 2 2 1 1 3 4 8' \
+  '10 21 6 5' '8 2 2 1 1 2 7 6' '9 2 2 1 1 3 4 8' '10 2 2 1 1 3 8 7' '11 2 2 1 1 4 1 5' '12 2 2 1 1 4 5 8' >"$work/partition.msh"
+expect_error msh_reader_crash "partition.msh: gmsh's reader crashed (SIGSEGV, signal 11)" --set geometry.type=surface --set surface.file="$work/partition.msh"
+
 # issue #13, item 3: checkpoints with out-of-range values (a species of 9 corrupted the heap)
 ck=$work/ck
 "$fs" --set geometry.type=channel --set channel.length=6 --set channel.height=5 --set channel.width=5 \
