@@ -61,6 +61,13 @@ const config::Schema& schema() {
          "delta of the density diffusion term (0: off); it acts only between particles of one material of one "
          "cell (plasma with plasma, a cell's cytoplasm with its own cytoplasm, a membrane with itself).",
          non_negative());
+    s.add({"sph.density_diffusion_form", Type::string, std::string("molteni"), "",
+           "delta-sph: the density diffusion acts on the density difference less the part that a linear density "
+           "field explains (Antuono et al. 2010, with the renormalised gradient over the same partners), so a "
+           "pressure gradient gives no diffusion where the partners are cut off at a membrane or the plasma's "
+           "edge; molteni: the uncorrected term (Molteni & Colagrossi 2009), the earlier rule (docs: model/sph.md, "
+           "Density diffusion).",
+           {}, {"delta-sph", "molteni"}});
     s.add({"sph.diffusion_across_membranes", Type::boolean, false, "",
            "The earlier rule, kept for comparison: density diffusion between every pair of fluid particles, "
            "across membranes too (cells then lose volume; README, Cells).", {}, {}});
@@ -438,6 +445,7 @@ void sph_section(const SceneBuild& b, Scene& sc, const Seeded& seeded, double se
   p.skin = cfg.real("sph.skin");
   p.mixed_precision = cfg.string("sph.precision") == "mixed";
   p.diffusion_across = cfg.boolean("sph.diffusion_across_membranes");
+  p.diffusion_correction = cfg.string("sph.density_diffusion_form") == "delta-sph";
   if (cfg.boolean("sph.viscosity_substeps")) p.mu_explicit = cfg.real("fluid.plasma_viscosity") * Pa_s;
   sc.max_density_error = cfg.real("sph.max_density_error");
 }

@@ -10,6 +10,8 @@
 
 #include <omp.h>
 
+#include <Eigen/Eigenvalues>
+
 namespace rbc::flow {
 
 using sph::Species;
@@ -245,10 +247,95 @@ void SphSolver::interactions_with(const Kern& kern) {
   pack<T>(false);
   wall_boundary_with<T, Kern, PX, PY, PZ>(kern);
   pack<T>(true);
+  if (prm_.diffusion_correction && prm_.delta > 0) density_gradients_with<T, Kern, PX, PY, PZ>(kern);
+  else grad_.assign(4 * (p_.size() + 1), 0.0);
   if (present_[static_cast<int>(Species::membrane)] || present_[static_cast<int>(Species::cytoplasm)])
     fluid_rates_with<T, Kern, PX, PY, PZ, true>(kern);
   else
     fluid_rates_with<T, Kern, PX, PY, PZ, false>(kern);
+}
+
+// delta-SPH (Antuono, Colagrossi, Marrone & Molteni 2010; Antuono et al. 2012): the density
+// gradient of each fluid particle over the partners its density diffusion acts with (fluid
+// partners of its own group), renormalised so that it is exact for a linear density field on
+// any support, also one cut off by a membrane or the plasma's edge:
+//   G_i = M_i^+ sum_j V_j (rho_j - rho_i) F_ij d_ij,   M_i = -sum_j V_j F_ij d_ij d_ij^T,
+// d_ij = r_i - r_j, grad_i W_ij = F_ij d_ij (F < 0), M = identity for a full support. M^+ is the
+// pseudo-inverse over M's eigenvalues above 0.1 of its largest: a membrane's own partners lie
+// in a sheet, and its gradient is the in-plane one; a particle with no partner gets G = 0 (the
+// uncorrected term). The lists are half lists: a pair adds the same vector and tensor to both
+// particles, weighted by V_j for i and V_i for j. Double accumulators summed in thread order
+// (reproducible for a given thread count).
+template <class T, class Kern, bool PX, bool PY, bool PZ>
+void SphSolver::density_gradients_with(const Kern& kern) {
+  const size_t n = p_.size();
+  T L[3], hL[3];
+  periods(L, hL);
+  const Packed<T>* __restrict pk = packed<T>().data();
+  const int nt = omp_get_max_threads();
+  gacc_.resize(static_cast<size_t>(nt));
+  grad_.assign(4 * (n + 1), 0.0);
+#pragma omp parallel num_threads(nt)
+  {
+    auto& acc = gacc_[static_cast<size_t>(omp_get_thread_num())];
+    acc.assign(9 * (n + 1), 0.0);  // per particle: sum V dd F d (3), then M (xx, yy, zz, xy, xz, yz)
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    const size_t lo = work_split(t, static_cast<size_t>(omp_get_num_threads()));
+    const size_t hi = work_split(t + 1, static_cast<size_t>(omp_get_num_threads()));
+    for (size_t i = lo; i < hi; ++i) {
+      if (p_.is_wall(i)) continue;
+      const Packed<T>& a = pk[i];
+      const double Vi = double(a.m) * double(a.inv_rho);
+      const std::uint32_t* J = pidx_.data() + poff_[i];
+      const int nf = static_cast<int>(pnf_[i]);
+      double* Ai = acc.data() + 9 * i;
+      for (int k = 0; k < nf; ++k) {
+        const std::uint32_t j = J[k];
+        if (j >= n) continue;  // the ghost
+        const Packed<T>& b = pk[j];
+        if (b.Vg != a.Vg) continue;  // another group: no diffusion between them
+        const double dx = wrap<PX>(a.x - b.x, L[0], hL[0]), dy = wrap<PY>(a.y - b.y, L[1], hL[1]),
+                     dz = wrap<PZ>(a.z - b.z, L[2], hL[2]);
+        const double F = kern.grad_r(static_cast<T>(std::sqrt(dx * dx + dy * dy + dz * dz)));
+        if (F == 0) continue;
+        const double dd = double(b.dev) - double(a.dev);
+        const double v[9] = {dd * F * dx,  dd * F * dy,  dd * F * dz,  -F * dx * dx, -F * dy * dy,
+                             -F * dz * dz, -F * dx * dy, -F * dx * dz, -F * dy * dz};
+        const double Vj = double(b.m) * double(b.inv_rho);
+        double* Aj = acc.data() + 9 * static_cast<size_t>(j);
+        for (int c = 0; c < 9; ++c) {
+          Ai[c] += Vj * v[c];
+          Aj[c] += Vi * v[c];
+        }
+      }
+    }
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      if (p_.is_wall(i)) continue;
+      double s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for (int th = 0; th < nt; ++th) {
+        const double* At = gacc_[static_cast<size_t>(th)].data() + 9 * i;
+        for (int c = 0; c < 9; ++c) s[c] += At[c];
+      }
+      Eigen::Matrix3d M;
+      M << s[3], s[6], s[7], s[6], s[4], s[8], s[7], s[8], s[5];
+      const Eigen::Vector3d b(s[0], s[1], s[2]);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(M);
+      const Eigen::Vector3d lam = es.eigenvalues();  // ascending
+      Eigen::Vector3d g = Eigen::Vector3d::Zero();
+      if (lam(2) > 1e-6)
+        for (int e = 0; e < 3; ++e)
+          if (lam(e) > 0.1 * lam(2)) {
+            const Eigen::Vector3d u = es.eigenvectors().col(e);
+            g += u * (u.dot(b) / lam(e));
+          }
+      grad_[4 * i] = g(0);
+      grad_[4 * i + 1] = g(1);
+      grad_[4 * i + 2] = g(2);
+    }
+  }
 }
 
 template <class T>
@@ -430,6 +517,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
   constexpr size_t kPrefetch = 2;  // measured: 2 particles ahead +7 %, 6 ahead +3 %
   const size_t n = p_.size();
   const T diff = static_cast<T>(prm_.delta * prm_.h * prm_.c * 2.0);
+  const T hdiff = static_cast<T>(prm_.delta * prm_.h * prm_.c);  // delta-SPH's correction (grad_)
+  const bool correct = prm_.diffusion_correction && prm_.delta > 0;
+  const double* __restrict G = grad_.data();
   const T all_f = prm_.diffusion_across ? T(1) : T(0);  // 1: density diffusion across groups too
   const bool node_contact = prm_.contact > 0 && !prm_.contact_surface;  // else MembraneContact's
   // contact force: acceleration per unit partner mass at r = 0, and 1 / range (fluid, walls)
@@ -450,6 +540,7 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
     T* __restrict A = acc.data();
     std::vector<T> R;  // reactions of one particle's fluid pairs
     std::vector<T> B;  // the partners' fields, by column
+    std::vector<T> BG;  // the partners' density gradients, by column (delta-SPH)
     // this thread's contiguous range of particles, of equal pair work (pad_lists)
     const size_t t = static_cast<size_t>(omp_get_thread_num());
     const size_t lo = work_split(t, static_cast<size_t>(omp_get_num_threads()));
@@ -489,12 +580,30 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         }
       }
       gather_columns(pk, J, nf, B.data());
+      T gix = 0, giy = 0, giz = 0;
+      if (correct) {
+        if (BG.size() < 3 * static_cast<size_t>(nf)) BG.resize(3 * static_cast<size_t>(nf));
+        for (int k = 0; k < nf; ++k) {
+          const double* g = G + 4 * static_cast<size_t>(J[k]);
+          BG[static_cast<size_t>(k)] = static_cast<T>(g[0]);
+          BG[static_cast<size_t>(nf + k)] = static_cast<T>(g[1]);
+          BG[static_cast<size_t>(2 * nf + k)] = static_cast<T>(g[2]);
+        }
+        gix = static_cast<T>(G[4 * i]);
+        giy = static_cast<T>(G[4 * i + 1]);
+        giz = static_cast<T>(G[4 * i + 2]);
+      }
       // the fluid-partner loop; Contact: with the membrane contact term (a membrane node, or a
-      // particle with a membrane node among its partners: near_membrane_)
-      const auto fluid_loop = [&](auto contact) {
+      // particle with a membrane node among its partners: near_membrane_); Correct: delta-SPH's
+      // correction of the density diffusion
+      const auto fluid_loop = [&](auto contact, auto correction) {
       constexpr bool Contact = decltype(contact)::value;
+      constexpr bool Correct = decltype(correction)::value;
       const T rmin = r_min;  // std::max of a captured reference keeps GCC 12 from vectorising
       const Columns<T> b(B.data(), nf);
+      const T* __restrict gx = BG.data();
+      const T* __restrict gy = gx + nf;
+      const T* __restrict gz = gx + 2 * nf;
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
@@ -529,7 +638,13 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         const T fv = (a.mu + b.mu[k]) * F;
         const T vx = a.vx - b.vx[k], vy = a.vy - b.vy[k], vz = a.vz - b.vz[k];
         const T cont = F * (vx * dx + vy * dy + vz * dz);
-        const T ddev = same * diff * (b.dev[k] - a.dev) * F;
+        T ddev;
+        if constexpr (Correct) {
+          // psi_ij = 2 (rho_j - rho_i) + (G_i + G_j) . (r_i - r_j): 0 for a linear density field
+          ddev = same * (diff * (b.dev[k] - a.dev) + hdiff * ((gix + gx[k]) * dx + (giy + gy[k]) * dy + (giz + gz[k]) * dz)) * F;
+        } else {
+          ddev = same * diff * (b.dev[k] - a.dev) * F;
+        }
         const T Vj = b.m[k] * b.inv_rho[k], vi = Vj * inv_rhoi, vj = Vi * b.inv_rho[k];
         ax += b.m[k] * fp * dx + vi * fv * vx;
         ay += b.m[k] * fp * dy + vi * fv * vy;
@@ -541,8 +656,14 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
         Rk[4 * k + 3] = -Vi * (b.rho[k] * cont + ddev);
       }
       };
-      if (kCells && node_contact && near_membrane_[i]) fluid_loop(std::true_type{});
-      else fluid_loop(std::false_type{});
+      const bool contact_i = kCells && node_contact && near_membrane_[i];
+      if (correct) {
+        if (contact_i) fluid_loop(std::true_type{}, std::true_type{});
+        else fluid_loop(std::false_type{}, std::true_type{});
+      } else {
+        if (contact_i) fluid_loop(std::true_type{}, std::false_type{});
+        else fluid_loop(std::false_type{}, std::false_type{});
+      }
       for (int k = 0; k < nf; ++k) sub4(A + 4 * static_cast<size_t>(J[k]), Rk + 4 * k);
       // Wall partners (one-sided): mirrored velocity for viscosity, the wall's own for
       // continuity, no density diffusion.
@@ -622,6 +743,9 @@ double SphSolver::contact_k() const {
 std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) const {
   const size_t n = p_.size();
   const double diff = prm_.delta * prm_.h * prm_.c * 2.0;
+  // delta-SPH's correction with the gradients of the last force evaluation (0 when off)
+  const double hdiff = prm_.diffusion_correction ? prm_.delta * prm_.h * prm_.c : 0.0;
+  const bool have_grad = grad_.size() >= 4 * n;
   const int nt = omp_get_max_threads();
   std::vector<std::vector<VolumeRates>> part(static_cast<size_t>(nt), std::vector<VolumeRates>(ncells));
   // a particle's share of its cell's content volume: cytoplasm whole, membrane half
@@ -666,7 +790,11 @@ std::vector<SphSolver::VolumeRates> SphSolver::cell_volume_rates(size_t ncells) 
         const int gj = diffusion_group(p_.species[j], p_.cell[j]);
         const bool same = gi == gj;
         const double on = prm_.diffusion_across || same ? 1.0 : 0.0;
-        const double dd = on * diff * (p_.rho[j] - prm_.species[p_.species[j]].rho0 - dev_i) * F;
+        double corr = 0;
+        if (hdiff != 0 && have_grad)
+          corr = hdiff * ((grad_[4 * i] + grad_[4 * j]) * dx + (grad_[4 * i + 1] + grad_[4 * j + 1]) * dy +
+                          (grad_[4 * i + 2] + grad_[4 * j + 2]) * dz);
+        const double dd = on * (diff * (p_.rho[j] - prm_.species[p_.species[j]].rho0 - dev_i) + corr) * F;
         add(acc, i, Vj * p_.rho[i] * c, same ? -Vj * dd : 0, same ? 0 : -Vj * dd);
         add(acc, j, Vi * p_.rho[j] * c, same ? Vi * dd : 0, same ? 0 : Vi * dd);
       }

@@ -31,6 +31,12 @@ struct SphParams {
   double p_background = 0.0;  // kPa
   double delta = 0.1;    // density diffusion coefficient (0: none); acts only within one material of one cell
   bool diffusion_across = false;  // the earlier rule, for comparison: diffusion between every pair of fluid particles
+  // true: delta-SPH (Antuono et al. 2010, 2012): the diffusion acts on rho_j - rho_i less the
+  // part a linear density field explains, (G_i + G_j) . (r_j - r_i) / 2 with G the renormalised
+  // density gradient over the same partners (density_gradients_with), so that a pressure
+  // gradient gives no diffusion where the partners are cut off (a membrane, the plasma's edge).
+  // false: Molteni & Colagrossi's term alone (the earlier rule).
+  bool diffusion_correction = false;
   double cfl = 0.25;     // dt <= cfl h / (c + v_max)
   double visc = 0.17;    // dt <= visc h^2 / nu_max (README, Time step; viscous_bound())
   double force = 0.25;   // dt <= force sqrt(h / a_max)
@@ -121,6 +127,11 @@ class SphSolver {
   // are compiled out (plasma-only runs keep the plain loop)
   template <class T, class Kern, bool PX, bool PY, bool PZ, bool kCells>
   void fluid_rates_with(const Kern& kern);
+  // delta-SPH's renormalised density gradients into grad_ (SphParams::diffusion_correction)
+  template <class T, class Kern, bool PX, bool PY, bool PZ>
+  void density_gradients_with(const Kern& kern);
+  std::vector<double> grad_;  // 4 per fluid record (gx, gy, gz, 0), + the ghost: pg/um^4; all 0 when off
+  std::vector<std::vector<double>> gacc_;  // per-thread accumulators of the gradient pass
   template <class T>
   void pack(bool walls);
   template <class T>
@@ -210,6 +221,12 @@ class SphSolver {
 
  public:
   double contact_k() const;  // the contact acceleration per unit partner mass at r = 0
+  // The density gradient of particle i that delta-SPH's correction used at the last force
+  // evaluation (pg/um^4; zero without SphParams::diffusion_correction).
+  std::array<double, 3> density_gradient(size_t i) const {
+    if (grad_.size() < 4 * (i + 1)) return {0, 0, 0};
+    return {grad_[4 * i], grad_[4 * i + 1], grad_[4 * i + 2]};
+  }
 
   // The group a fluid particle's density diffusion and contact force are decided by: 0 plasma,
   // c + 1 the cytoplasm of cell c, -(c + 1) the membrane of cell c. Diffusion acts only between

@@ -61,6 +61,8 @@ add_test(NAME flow_run_continue COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flow_run
 set_tests_properties(flow_run_continue PROPERTIES LABELS cli)
 add_test(NAME ab_flowsolver COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/ab_flowsolver.sh $<TARGET_FILE:flowsolver> ${CMAKE_SOURCE_DIR})
 set_tests_properties(ab_flowsolver PROPERTIES LABELS cli)
+add_test(NAME s1_numerics COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/s1_numerics.sh $<TARGET_FILE:flowsolver> $<TARGET_FILE:shapegen> ${CMAKE_SOURCE_DIR})
+set_tests_properties(s1_numerics PROPERTIES LABELS cli)
 add_test(NAME kill9_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill9.sh $<TARGET_FILE:flowsolver>)
 set_tests_properties(kill9_resume PROPERTIES LABELS cli)
 add_test(NAME flowsolver_signal_checkpoint COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flowsolver_signal.sh $<TARGET_FILE:flowsolver>)

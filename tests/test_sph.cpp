@@ -404,6 +404,55 @@ TEST_P(Precision, DiffusionWithinGroupsAndMembraneContact) {
   for (int ax = 0; ax < 3; ++ax) EXPECT_NEAR(P[ax], 0.0, (GetParam() ? 1e-4 : 1e-10) * scale * p.size());
 }
 
+// delta-SPH (SphParams::diffusion_correction): on a linear density field the renormalised
+// gradient is the field's own, at every particle, also where the partners of one group are cut
+// off (a block of plasma beside a block of one cell's cytoplasm, jittered, free edges), and the
+// corrected diffusion is zero there, where the uncorrected one (Molteni) is not.
+TEST_P(Precision, DeltaSphIsExactForALinearDensityField) {
+  const double dp = 0.5;
+  const std::array<double, 3> g{2e-3, -1e-3, 1.5e-3};  // pg/um^4
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> jitter(-0.15 * dp, 0.15 * dp);
+  const auto make = [&](bool correct, ParticleSet& p) {
+    auto prm = params(dp, 0.0, 10.0);
+    prm.species[int(Species::cytoplasm)].rho0 = 1.05;
+    prm.diffusion_correction = correct;
+    gen.seed(11);
+    for (int i = 0; i < 12; ++i)
+      for (int j = 0; j < 8; ++j)
+        for (int k = 0; k < 8; ++k) {
+          const double x = 5 + i * dp + jitter(gen), y = 5 + j * dp + jitter(gen), z = 5 + k * dp + jitter(gen);
+          const Species sp = i < 6 ? Species::plasma : Species::cytoplasm;
+          const double rho0 = prm.species[int(sp)].rho0;
+          p.add(x, y, z, sp, rho0 * dp * dp * dp, rho0 + g[0] * x + g[1] * y + g[2] * z);
+          p.cell.back() = sp == Species::plasma ? -1 : 0;
+        }
+    return prm;
+  };
+  Box box;
+  box.lo = {0, 0, 0};
+  box.hi = {20, 20, 20};
+  box.periodic = {false, false, false};
+  ParticleSet pc, pm;
+  const auto prm_c = make(true, pc), prm_m = make(false, pm);
+  flow::SphSolver sc(pc, box, with_precision(prm_c)), sm(pm, box, with_precision(prm_m));
+  sc.initialize(false);
+  sm.initialize(false);
+  const double tol = GetParam() ? 2e-3 : 1e-9;
+  double molteni = 0, corrected = 0;
+  for (size_t i = 0; i < pc.size(); ++i) {
+    const auto G = sc.density_gradient(i);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(G[a], g[a], tol * 2e-3) << "particle " << i << " axis " << a;
+    corrected = std::max(corrected, std::abs(pc.drho[i]));
+    molteni = std::max(molteni, std::abs(pm.drho[i]));
+    const auto Gm = sm.density_gradient(i);
+    EXPECT_EQ(Gm[0], 0.0);  // not computed without the correction
+  }
+  // the velocities are 0: the density rate is the diffusion alone
+  EXPECT_GT(molteni, 1e-3);
+  EXPECT_LT(corrected, (GetParam() ? 2e-3 : 1e-9) * molteni) << "uncorrected " << molteni;
+}
+
 // Issue #12: the viscous time step. On a periodic cubic lattice of one fluid the Gershgorin
 // bound of SphSolver::viscous_bound is 1 / (2 h^2 dp^3 sum_j |W'(r_j)| / r_j) (lattice sum over
 // the offsets inside the support); the operator's true limit is set by its largest Fourier
