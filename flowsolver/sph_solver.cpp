@@ -601,9 +601,9 @@ void SphSolver::fluid_rates_with(const Kern& kern) {
       constexpr bool Correct = decltype(correction)::value;
       const T rmin = r_min;  // std::max of a captured reference keeps GCC 12 from vectorising
       const Columns<T> b(B.data(), nf);
-      const T* __restrict gx = BG.data();
-      const T* __restrict gy = gx + nf;
-      const T* __restrict gz = gx + 2 * nf;
+      const T* __restrict gx = BG.data();  // empty (null) without the correction: no offset then
+      const T* __restrict gy = Correct ? gx + nf : gx;
+      const T* __restrict gz = Correct ? gx + 2 * nf : gx;
 #pragma omp simd simdlen(8) reduction(+ : ax, ay, az, dr)
       for (int k = 0; k < nf; ++k) {
         const T dx = wrap<PX>(a.x - b.x[k], L[0], hL[0]), dy = wrap<PY>(a.y - b.y[k], L[1], hL[1]),
