@@ -3,6 +3,7 @@ add_library(rbc_common
   src/mesh.cpp
   src/convex_hull_cgal.cpp
   src/measures.cpp
+  src/shape_measures.cpp
   src/config.cpp
   src/config_tool.cpp
   src/io.cpp

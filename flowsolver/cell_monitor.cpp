@@ -10,6 +10,7 @@
 #include "rbc/io.hpp"
 #include "rbc/measures.hpp"
 #include "rbc/membrane_terms.hpp"
+#include "rbc/shape_measures.hpp"
 #include "rbc/units.hpp"
 #include "rbc/version.hpp"
 
@@ -61,6 +62,17 @@ const std::vector<CellColumn>& cell_columns() {
       RBC_COLUMN("wrong_side", "wrong_side", "1", wrong_side),
       RBC_COLUMN("wall_gap", "wall_gap_um", "um (smallest distance of a node to the wall surface; < 0: inside it)",
                  wall_gap),
+      RBC_COLUMN("semi_axis_a", "a_um", "um (ellipsoid of inertia of the enclosed volume, largest)", semi_a),
+      RBC_COLUMN("semi_axis_b", "b_um", "um (ellipsoid of inertia, middle)", semi_b),
+      RBC_COLUMN("semi_axis_c", "c_um", "um (ellipsoid of inertia, smallest)", semi_c),
+      RBC_COLUMN("long_axis_x", "long_axis_x", "1 (direction of a)", long_axis(0)),
+      RBC_COLUMN("long_axis_y", "long_axis_y", "1 (direction of a)", long_axis(1)),
+      RBC_COLUMN("long_axis_z", "long_axis_z", "1 (direction of a)", long_axis(2)),
+      RBC_COLUMN("L_over_W_xz", "L_over_W_xz", "1 (seen along y: the flow-vorticity plane)", lw_xz),
+      RBC_COLUMN("taylor_xz", "taylor_xz", "1 ((L - W) / (L + W) seen along y)", taylor_xz),
+      RBC_COLUMN("inclination_xy", "inclination_xy_deg", "degrees (shear-plane long axis to x, > 0 towards +y)",
+                 inclination_xy),
+      RBC_COLUMN("tt_rate", "tt_rate_rad_per_ms", "rad/ms (tank-treading rate about +z; < 0 in u = g y)", tt_rate),
   };
   return c;
 }
@@ -243,6 +255,19 @@ void CellMonitor::sample(const sph::ParticleSet& p, const SphSolver& solver, dou
     row.rear_depth = rear_depth(topo, x, Eigen::Vector3d::UnitX());
     row.energy = cells.membrane(c).energies(x);
     row.wrong_side = wrong_side_count(p, c, x);
+    const ShapeMeasures shape = shape_measures(topo, x);
+    row.semi_a = shape.semi_axes(0);
+    row.semi_b = shape.semi_axes(1);
+    row.semi_c = shape.semi_axes(2);
+    // the long axis's sign made definite: pointing to +x (else +y, else +z)
+    Eigen::Vector3d la = shape.axes.col(0);
+    const int lead = std::abs(la(0)) > 1e-9 ? 0 : (std::abs(la(1)) > 1e-9 ? 1 : 2);
+    if (la(lead) < 0) la = -la;
+    row.long_axis = la;
+    row.lw_xz = shape.lw_xz;
+    row.taylor_xz = shape.taylor_xz;
+    row.inclination_xy = shape.inclination_xy_deg;
+    row.tt_rate = tank_treading_rate(x, vel, shape) * ms;  // rad/us -> rad/ms
     if (wall) {
       double gap = std::numeric_limits<double>::infinity();
       for (long n = 0; n < x.cols(); ++n)

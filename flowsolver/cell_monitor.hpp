@@ -32,6 +32,14 @@ struct CellRow {  // per-cell diagnostics at one sample
   // the smallest signed distance of the cell's nodes to the wall surface (um; < 0: a node inside
   // the wall; NaN without walls, or in rows of a checkpoint of a version that did not write it)
   double wall_gap = std::numeric_limits<double>::quiet_NaN();
+  // Tank-treading measures (rbc/shape_measures.hpp; x flow, y velocity gradient, z vorticity):
+  // the semi-axes a >= b >= c of the enclosed volume's ellipsoid of inertia (um) and a's
+  // direction, L/W and the Taylor deformation seen along y, the inclination of the shear-plane
+  // long axis to x (degrees), and the tank-treading rate about +z (rad/ms; < 0 in shear flow
+  // u = g y). NaN in rows of a checkpoint of a version that did not write them.
+  double semi_a = std::numeric_limits<double>::quiet_NaN(), semi_b = semi_a, semi_c = semi_a;
+  Eigen::Vector3d long_axis{semi_a, semi_a, semi_a};
+  double lw_xz = semi_a, taylor_xz = semi_a, inclination_xy = semi_a, tt_rate = semi_a;
 };
 
 struct CellTrack {          // per cell, along its path

@@ -6,7 +6,8 @@ add_executable(rbc_tests
   test_membrane_terms.cpp
   test_membrane_set.cpp
   test_io.cpp
-  test_membrane_write.cpp)
+  test_membrane_write.cpp
+  test_shape_measures.cpp)
 target_link_libraries(rbc_tests PRIVATE rbc_common shapegen_lib GTest::gtest_main hdf5::hdf5)
 gtest_discover_tests(rbc_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
