@@ -10,6 +10,7 @@ add_library(flowsolver_lib
   cells.cpp
   membrane_contact.cpp
   wall_distance.cpp
+  steady_state.cpp
   wall_penalty.cpp
   cell_monitor.cpp
   scene.cpp

@@ -292,9 +292,18 @@ bool CellMonitor::stop() const {
     return lead.t_narrowest >= 0 && lead.x >= scene_.section_x + scene_.cfg.real("run.stop_past_narrowest");
   if (w == "first_cell_at_outlet") return lead.t_outlet >= 0;
   if (w == "first_cell_blocked_or_at_outlet") return lead.t_outlet >= 0 || lead.t_blocked >= 0;
+  if (w == "tank_treading_steady") return steady_verdict().steady;
   for (const auto& t : tracks_)  // cells_done
     if (t.t_outlet < 0) return lead.t_blocked >= 0;
   return true;
+}
+
+SteadyVerdict CellMonitor::steady_verdict() const {
+  std::vector<SteadySample> s;
+  for (const auto& r : rows_)
+    if (r.cell == 1 && std::isfinite(r.tt_rate) && std::isfinite(r.lw_xz) && std::isfinite(r.inclination_xy))
+      s.push_back({r.time, r.tt_rate, r.lw_xz, r.inclination_xy});
+  return tank_treading_steady(s, scene_.cfg.real("run.steady_tolerance"));
 }
 
 double CellMonitor::time_to_stop() const {
@@ -321,7 +330,9 @@ std::string CellMonitor::outcome(bool finished) const {
   if (!finished) return "running";
   // the run ended with the cell neither out nor blocked: by a stop rule short of the outlet,
   // in a channel that has no outlet, or at the end time
-  if (scene_.channel) return "in the shear channel (no outlet)";
+  if (scene_.channel)
+    return stop() && scene_.cfg.string("run.stop_when") == "tank_treading_steady" ? "tank-treading, steady"
+                                                                                   : "in the shear channel (no outlet)";
   if (stop() && scene_.cfg.string("run.stop_when") == "first_cell_at_narrowest") return "past the narrowest point";
   return "not passed by T_max";
 }
@@ -352,6 +363,7 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
     io::write_text_file((fs::path(dir) / "cells.csv").string(), s.str());
   }
   const std::string result = outcome(finished);
+  const SteadyVerdict tt = steady_verdict();
   {
     std::ostringstream e;
     e.precision(10);
@@ -359,6 +371,13 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
     e << "# narrowest section at x = " << scene_.section_x << " um, outlet at x = " << scene_.flow_length
       << " um (along the path), crossings interpolated between samples; leading cell: " << result
       << "; reference speed " << reference().speed / 1e3 << " m/s, flow rate " << reference().flow << " um^3/ms\n";
+  if (scene_.channel) {
+    e << "# tank-treading (cell 1, run.steady_tolerance " << scene_.cfg.real("run.steady_tolerance")
+      << "): " << (tt.steady ? "steady" : "not steady: " + tt.reason) << "; period " << tt.period << " ms, "
+      << tt.periods << " periods sampled; over the last two: rate " << tt.rate << " rad/ms (spread " << tt.rate_spread
+      << "), L/W " << tt.lw << " (spread " << tt.lw_spread << "), inclination " << tt.inclination << " deg (spread "
+      << tt.inclination_spread << ")\n";
+  }
     e << "cell,x_path_um,t_narrowest_ms,t_outlet_ms,t_blocked_ms\n";
     for (size_t c = 0; c < tracks_.size(); ++c)
       e << c + 1 << ',' << tracks_[c].x << ',' << tracks_[c].t_narrowest << ',' << tracks_[c].t_outlet << ','
@@ -408,6 +427,14 @@ void CellMonitor::write_tables(const std::string& dir, bool finished) const {
       ev.attr("reference_end_ms", reference().t1);
       // the geometric limit: the narrowest cylinder that holds the rest shape's area and volume
       ev.attr("passage_limit_diameter_um", passage_limit_diameter(cells.file().ref.A0, cells.rest_volume()));
+      ev.attr("tank_treading_steady", tt.steady ? 1.0 : 0.0);
+      ev.attr("tank_treading_tumbling", tt.tumbling ? 1.0 : 0.0);
+      ev.attr("tank_treading_verdict", tt.steady ? std::string("steady") : tt.reason);
+      ev.attr("tank_treading_period_ms", tt.period);
+      ev.attr("tank_treading_periods", tt.periods);
+      ev.attr("tank_treading_rate_rad_per_ms", tt.rate);
+      ev.attr("L_over_W_xz_mean", tt.lw);
+      ev.attr("inclination_xy_deg_mean", tt.inclination);
       f.close();  // checked: a full disk fails here, before the commit
     }
     af.commit();

@@ -11,6 +11,7 @@
 #include "rbc/membrane.hpp"
 #include "rbc/vtk_writer.hpp"
 #include "scene.hpp"
+#include "steady_state.hpp"
 #include "wall_distance.hpp"
 
 namespace rbc::flow {
@@ -96,6 +97,9 @@ class CellMonitor {
   void sample(const sph::ParticleSet& p, const SphSolver& solver, double flow_rate_mean, const WallDistance* wall);
   // True when run.stop_when (a cells rule) is met.
   bool stop() const;
+  // The leading cell's tank-treading verdict over the samples so far (steady_state.hpp, with
+  // run.steady_tolerance); rows without the measures (an earlier version's) are left out.
+  SteadyVerdict steady_verdict() const;
   // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.
   double time_to_stop() const;
   // The leading cell's outcome so far: passed, blocked, or running; at the end of a run that

@@ -151,10 +151,15 @@ const config::Schema& schema() {
     s.add({"run.stop_when", Type::string, std::string("end_time"), "",
            "Stop at run.end_time, or earlier: when the 1st cell's centre reaches the narrowest section, or the "
            "outlet (x = L along its path), or the outlet or the blocked test holds, or every cell has reached "
-           "the outlet (or the 1st is blocked). A run that reaches run.end_time first reports the 1st cell as "
-           "\"not passed by T_max\".", {},
+           "the outlet (or the 1st is blocked), or (the shear channel) the 1st cell's tank-treading measures are "
+           "steady (run.steady_tolerance; run.end_time or run.end_strain is then the cap). A run that reaches "
+           "run.end_time first reports the 1st cell as \"not passed by T_max\".", {},
            {"end_time", "first_cell_at_narrowest", "first_cell_at_outlet", "first_cell_blocked_or_at_outlet",
-            "cells_done"}});
+            "cells_done", "tank_treading_steady"}});
+    real("run.steady_tolerance", 0.01, "",
+         "With run.stop_when = tank_treading_steady: the largest relative change of the mean tank-treading rate, "
+         "L/W seen along y and inclination (changes below 0.1 degree pass) between the last two periods and the two "
+         "before the last one (one period earlier).", positive());
     real("run.stop_past_narrowest", 0.0, "um",
          "With run.stop_when = first_cell_at_narrowest: stop once the 1st cell's centre is this far past the "
          "narrowest section (0: at the crossing).", non_negative());
@@ -523,6 +528,9 @@ void run_section(const SceneBuild& b, Scene& sc) {
     sc.end_time = cfg.real("run.end_strain") / std::abs(sc.shear_rate());
     b.log << "run: strain " << cfg.real("run.end_strain") << " -> end time " << sc.end_time / ms << " ms\n";
   }
+  if (cfg.string("run.stop_when") == "tank_treading_steady" && (!sc.channel || !b.membrane))
+    throw config::ConfigError("key 'run.stop_when' = \"tank_treading_steady\": needs geometry.type = \"channel\" "
+                              "with cells (the tank-treading measures are the shear channel's)");
   const double samples = sc.end_time / sample_interval(cfg), frames = sc.end_time / (cfg.real("run.output_interval") * ms);
   if (!(samples <= kMaxSamples) || !(frames <= kMaxFrames)) {
     std::ostringstream s;

@@ -47,7 +47,7 @@ gtest_discover_tests(cell_volume_tests TEST_FILTER "CellVolumeS2.*:CellBlockedLo
 # 177 s alone).
 gtest_discover_tests(cell_volume_tests TEST_FILTER "-CellVolumeS2.*:CellBlockedLong.*" PROPERTIES LABELS cells COST 5000 PROCESSORS 2
                      DISCOVERY_TIMEOUT 60)
-add_executable(cells_tests test_cells.cpp test_scene.cpp)
+add_executable(cells_tests test_cells.cpp test_scene.cpp test_steady_state.cpp)
 target_link_libraries(cells_tests PRIVATE flowsolver_lib shapegen_lib GTest::gtest_main)
 gtest_discover_tests(cells_tests PROPERTIES LABELS cells DISCOVERY_TIMEOUT 60)
 add_test(NAME paraview_opens_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/pvbatch_test.sh

@@ -14,6 +14,8 @@ printf '[capillary]\nlenght = 50\n' >"$work/typo.toml"
 expect_error unknown_key "unknown key 'capillary.lenght'; valid keys: geometry.type" "$work/typo.toml"
 expect_error negative_length "key 'capillary.length': expected a positive number (um)" --set capillary.length=-5
 expect_error zero_height "key 'channel.height': expected a positive number (um)" --set geometry.type=channel --set channel.height=0
+expect_error steady_needs_channel "key 'run.stop_when' = \"tank_treading_steady\": needs geometry.type = \"channel\" with cells" --set run.stop_when=tank_treading_steady
+expect_error steady_tolerance "key 'run.steady_tolerance': expected a positive number" --set run.steady_tolerance=0
 expect_error corner_radius "corner_radius 0.5 um is too small for the constriction depth" --set capillary.corner_radius=0.5
 expect_error too_long "outside the capillary 0 .. 57.2 um" --set capillary.narrow_length=60
 expect_error too_coarse "at least 5 are required" --set capillary.constriction_diameter=2.8 --set capillary.corner_radius=7.2 --set sph.dp=0.8
