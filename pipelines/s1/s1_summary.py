@@ -6,7 +6,9 @@ usage: s1_summary.py OUT_PREFIX RUN_DIR [RUN_DIR ...]
 Each RUN_DIR is a flowsolver output directory of one shear-channel run (its cells.h5 records
 the shear stress and shear rate). Writes OUT_PREFIX.csv, OUT_PREFIX.md and OUT_PREFIX.png:
 per shear stress the final strain, the DI at the end, and the mean / min / max of the DI over
-the last unit of strain. A run counts as steady when the DI over that last unit of strain
+the last unit of strain; and, for runs made since flowsolver measures them, the tank-treading
+measures over the last two periods (L/W seen along y, inclination, f / shear rate) with the
+run's steady verdict (run.stop_when = tank_treading_steady). A run counts as steady when the DI over that last unit of strain
 varies by less than STEADY_RANGE of its mean (a tumbling cell never is).
 
 Bad input exits 2 with one line naming the file and the item, and writes nothing: a wrong
@@ -43,6 +45,15 @@ def load(run_dir):
         rate = runs.h5_number(f, "shear_rate_per_s", path, WHO)
         tau = runs.h5_number(f, "shear_stress_Pa", path, WHO)
         version = runs.h5_text(f, "version", path, WHO)
+        tt = None  # the tank-treading verdict of runs made since it exists (cells.h5 /events)
+        ev = f.get("events")
+        if ev is not None and "tank_treading_verdict" in ev.attrs:
+            tt = dict(verdict=runs.h5_text(ev, "tank_treading_verdict", path, WHO),
+                      steady=runs.h5_number(ev, "tank_treading_steady", path, WHO, "events") == 1,
+                      periods=runs.h5_number(ev, "tank_treading_periods", path, WHO, "events"),
+                      rate=runs.h5_number(ev, "tank_treading_rate_rad_per_ms", path, WHO, "events"),
+                      lw=runs.h5_number(ev, "L_over_W_xz_mean", path, WHO, "events"),
+                      inclination=runs.h5_number(ev, "inclination_xy_deg_mean", path, WHO, "events"))
         t = runs.h5_dataset(f, "cells/time", path, WHO)
         di = runs.h5_dataset(f, "cells/DI", path, WHO, t.size)
         cell = runs.h5_dataset(f, "cells/cell", path, WHO, t.size)
@@ -54,15 +65,24 @@ def load(run_dir):
     if np.any(di[sel] <= 0):
         raise SystemExit(f"{WHO}: {path}: dataset cells/DI: values <= 0, expected a positive extent ratio")
     strain = abs(rate) * t[sel] * 1e-3  # t in ms
-    return dict(dir=run_dir, path=path, tau=tau, rate=rate, strain=strain, DI=di[sel], version=version)
+    return dict(dir=run_dir, path=path, tau=tau, rate=rate, strain=strain, DI=di[sel], version=version, tt=tt)
 
 
 def summarise(r):
     s, d = r["strain"], r["DI"]
     last = s >= s[-1] - 1.0
     mean, lo, hi = d[last].mean(), d[last].min(), d[last].max()
-    return dict(tau=r["tau"], rate=r["rate"], strain_end=s[-1], DI_start=d[0], DI_end=d[-1], DI_mean=mean,
-                DI_min=lo, DI_max=hi, steady=(hi - lo) / mean < STEADY_RANGE and s[-1] >= 1.0)
+    out = dict(tau=r["tau"], rate=r["rate"], strain_end=s[-1], DI_start=d[0], DI_end=d[-1], DI_mean=mean,
+               DI_min=lo, DI_max=hi, steady=(hi - lo) / mean < STEADY_RANGE and s[-1] >= 1.0)
+    tt = r["tt"]
+    # the tank-treading measures over the last two periods (flowsolver's verdict): L/W seen along
+    # y, the shear-plane inclination, and the frequency over the shear rate, f / gamma-dot =
+    # |rate| / (2 pi gamma-dot); nan for runs made before them
+    out.update(LW=tt["lw"] if tt else float("nan"), theta=tt["inclination"] if tt else float("nan"),
+               f_over_rate=abs(tt["rate"]) / (2 * np.pi * abs(r["rate"]) * 1e-3) if tt else float("nan"),
+               periods=tt["periods"] if tt else float("nan"),
+               tt_verdict=("steady" if tt["steady"] else tt["verdict"]) if tt else "not measured (earlier version)")
+    return out
 
 
 def main(argv=None):
@@ -88,20 +108,26 @@ def main(argv=None):
     runs_ = sorted(runs_, key=lambda r: r["tau"])
     rows = [summarise(r) for r in runs_]
     versions = sorted({r["version"] for r in runs_})
-    cols = ["tau", "rate", "strain_end", "DI_start", "DI_end", "DI_mean", "DI_min", "DI_max", "steady"]
+    cols = ["tau", "rate", "strain_end", "DI_start", "DI_end", "DI_mean", "DI_min", "DI_max", "steady", "LW", "theta",
+            "f_over_rate", "periods", "tt_verdict"]
     head = ["tau_Pa", "shear_rate_per_s", "strain_end", "DI_start", "DI_end", "DI_mean_last_strain",
-            "DI_min_last_strain", "DI_max_last_strain", "steady"]
+            "DI_min_last_strain", "DI_max_last_strain", "steady", "L_over_W_xz", "inclination_deg",
+            "f_over_shear_rate", "tt_periods", "tank_treading"]
     csv_lines = [f"# S1 DI against shear stress; made by {', '.join(versions)} from {' '.join(dirs)}",
                  f"# DI = extent along flow (x) / extent along the velocity gradient (y); steady: range over the "
                  f"last strain unit < {STEADY_RANGE:.0%} of its mean", ",".join(head)]
     for r in rows:
-        csv_lines.append(",".join(("yes" if r[c] else "no") if c == "steady" else f"{r[c]:.6g}" for c in cols))
+        csv_lines.append(",".join(("yes" if r[c] else "no") if c == "steady" else
+                                  ('"' + r[c].replace('"', "'") + '"') if c == "tt_verdict" else f"{r[c]:.6g}"
+                                  for c in cols))
     md = [f"S1: DI of one RBC in shear flow ({', '.join(versions)})", "",
-          "| tau (Pa) | shear rate (1/s) | strain | DI start | DI end | DI mean, last strain unit | range | steady |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| tau (Pa) | shear rate (1/s) | strain | DI start | DI end | DI mean, last strain unit | range | steady "
+          "| L/W (x-z) | inclination (deg) | f / shear rate | periods | tank-treading |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['tau']:g} | {r['rate']:.4g} | {r['strain_end']:.2f} | {r['DI_start']:.3f} | {r['DI_end']:.3f} "
-                  f"| {r['DI_mean']:.3f} | {r['DI_min']:.3f}-{r['DI_max']:.3f} | {'yes' if r['steady'] else 'no'} |")
+                  f"| {r['DI_mean']:.3f} | {r['DI_min']:.3f}-{r['DI_max']:.3f} | {'yes' if r['steady'] else 'no'} "
+                  f"| {r['LW']:.3f} | {r['theta']:.2f} | {r['f_over_rate']:.4f} | {r['periods']:.2f} | {r['tt_verdict']} |")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     tau = np.array([r["tau"] for r in rows])
     mean = np.array([r["DI_mean"] for r in rows])

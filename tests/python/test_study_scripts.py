@@ -219,6 +219,24 @@ class S1(Base):
             self.assertTrue(os.path.getsize(f"{self.prefix}.{ext}") > 0)
         self.assertFalse([n for n in os.listdir(self.tmp) if "tmp" in n])
 
+    def test_tank_treading_columns(self):
+        # a run made since flowsolver measures tank-treading: its /events verdict and means are
+        # reported (f / shear rate = |rate| / (2 pi shear rate)); an earlier run's row says so
+        def verdict(h):
+            e = h["events"]
+            e.attrs["tank_treading_verdict"], e.attrs["tank_treading_steady"] = b"steady", 1.0
+            e.attrs["tank_treading_periods"], e.attrs["tank_treading_rate_rad_per_ms"] = 4.5, -0.8 * math.pi
+            e.attrs["L_over_W_xz_mean"], e.attrs["inclination_xy_deg_mean"] = 2.25, 14.0
+        h5_edit(os.path.join(self.b, "cells.h5"), verdict)
+        rc, out, err = run("s1_summary", self.prefix, self.a, self.b)
+        self.assertEqual(rc, 0, err)
+        md = open(f"{self.prefix}.md").read()
+        self.assertIn("| 2.250 | 14.00 | 0.1000 | 4.50 | steady |", md)  # 0.8 pi / (2 pi 4 per ms)
+        self.assertIn("not measured (earlier version)", md)
+        # a non-finite mean is refused with the attribute's name
+        h5_edit(os.path.join(self.b, "cells.h5"), lambda h: h["events"].attrs.__setitem__("L_over_W_xz_mean", math.nan))
+        self.check("tau_4/cells.h5", "events/L_over_W_xz_mean")
+
     def test_argument_count(self):
         self.assertEqual(run("s1_summary")[0], 2)
         self.assertEqual(run("s1_summary", self.prefix)[0], 2)
