@@ -562,6 +562,23 @@ def fnum(x, spec=".3f"):
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, spec)
 
 
+def provenance(rows):
+    """None when one committed program version made every row; else why the table is not a
+    result (MODEL.md: a published result is made by one committed version)."""
+    versions = sorted({r["version"] for r in rows if r["version"]})
+    unknown = sum(1 for r in rows if r["outcome"] != "missing" and not r["version"])
+    why = []
+    if len(versions) > 1:
+        why.append(f"{len(versions)} program versions made its rows")
+    dirty = [v for v in versions if "-dirty" in v]
+    if dirty:
+        why.append(f"{len(dirty)} of them an uncommitted tree (-dirty)" if len(versions) > 1 else
+                   "an uncommitted tree (-dirty) made it")
+    if unknown:
+        why.append(f"{unknown} row{'s' if unknown != 1 else ''} record{'' if unknown != 1 else 's'} no version")
+    return "; ".join(why) or None
+
+
 def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
     rows, summary = [], []
     for p in pressures:
@@ -616,8 +633,12 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
             w.writerow([fmt(s["p"]), fnum(fit.get("d_star")), fnum(fit.get("sigma_fit")), fnum(fit.get("loo")),
                         fnum(fit.get("t_inf"), ".4g"), fnum(fit.get("a"), ".4g"), fnum(fit.get("b"), ".3g"),
                         fnum(s["lo"], "g"), fnum(s["hi"], "g"), s["runs"], fnum(s["wall"], ".0f"), s["note"]])
+    warning = provenance(rows)
     with open(os.path.join(study, "critical_diameter.md"), "w") as f:
         f.write(f"# S6 critical stenosis diameter ({preset} preset)\n\n")
+        if warning:
+            f.write(f"**Not a result: {warning}.** A published table is made by one committed version: "
+                    "rerun the other rows with it (the versions are listed below and in times.csv).\n\n")
         f.write("Fit: t = t_inf + a / (d_c - d*)^b (b: see note) to the passed runs' outlet times (± 1 sigma of the fit; "
                 "loo: the largest change of d* when one point is left out). Bisection: d* lies between "
                 f"the largest diameter not passed and the smallest passed (tolerance {tol} um). "
@@ -671,11 +692,11 @@ def report(study, pressures, tol, preset, fit_b=1.0, previous=None):
                 cells = [fnum(t.get(p), ".4f") or "-" for p in ps]
                 ratios = [fnum(t[p] / t[p_ref], ".3f") if p in t else "-" for p in ps[1:]]
                 f.write(f"| {fmt(d)} | " + " | ".join(cells) + " | " + " | ".join(ratios) + " |\n")
-    plot(study, rows, summary, limit, versions, preset, top)
+    plot(study, rows, summary, limit, versions, preset, top, warning)
     print(f"s6: report in {study}: times.csv, critical_diameter.csv/.md, s6_times.png, s6_map.png")
 
 
-def plot(study, rows, summary, limit, versions, preset, top=None):
+def plot(study, rows, summary, limit, versions, preset, top=None, warning=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -706,7 +727,7 @@ def plot(study, rows, summary, limit, versions, preset, top=None):
         ax.set_ylim(0, 2.0 * top)  # the fitted curves diverge: show the runs' range
     finish(plt, fig, ax, limit, "outlet time of the 1st RBC (ms)",
            "S6: outlet time against stenosis diameter (dotted: fitted d*)", foot, os.path.join(study, "s6_times.png"),
-           dilated)
+           dilated, warning)
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     style = {"passed": ("o", "tab:green"), "blocked": ("x", "tab:red"), "not passed by T_max": ("s", "tab:orange"),
@@ -716,12 +737,16 @@ def plot(study, rows, summary, limit, versions, preset, top=None):
         if pts:
             ax.scatter([x for x, _ in pts], [y for _, y in pts], marker=m, color=c, label=outcome, s=45)
     finish(plt, fig, ax, limit, "inlet pressure $p_{in}$ (Pa)", "S6: passed / blocked map", foot,
-           os.path.join(study, "s6_map.png"), dilated)
+           os.path.join(study, "s6_map.png"), dilated, warning)
 
 
-def finish(plt, fig, ax, limit, ylabel, title, foot, path, dilated=None):
+def finish(plt, fig, ax, limit, ylabel, title, foot, path, dilated=None, warning=None):
     """The parts both S6 plots share: the geometric limit (at rest, and at the largest area a
-    leading cell reached: dilated = (A/A0, limit) or None), the d_c axis, title, legend, footnote."""
+    leading cell reached: dilated = (A/A0, limit) or None), the d_c axis, title, legend, footnote,
+    and, when the rows were not all made by one committed version, a warning across the axes."""
+    if warning:
+        ax.text(0.5, 0.5, f"NOT A RESULT\n{warning}", transform=ax.transAxes, ha="center", va="center",
+                fontsize=11, color="tab:red", alpha=0.55, wrap=True, zorder=10)
     if not math.isnan(limit):
         ax.axvline(limit, color="k", ls="--", lw=1, label=f"geometric limit {limit:.2f} µm")
     if dilated:

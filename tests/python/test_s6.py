@@ -171,7 +171,7 @@ class Bisection(unittest.TestCase):
         self.assertEqual(s6.bracket({8.4: True, 4.4: False, 3.6: True, 2.8: False}), (2.8, 3.6))
 
 
-def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_time=None, cells=None):
+def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_time=None, cells=None, version="test-1"):
     import h5py
     out = s6.run_dir(study, p, d)
     os.makedirs(out)
@@ -180,7 +180,8 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_tim
     with open(os.path.join(out, "done"), "w") as f:
         f.write("unstable\n" if unstable else "finished\n")
     with h5py.File(os.path.join(out, "cells.h5"), "w") as h:
-        h.attrs["version"] = "test-1"
+        if version is not None:
+            h.attrs["version"] = version
         ev = h.create_group("events")
         ev.attrs["outcome"] = outcome
         ev.attrs["passage_limit_diameter_um"] = 2.724
@@ -321,6 +322,7 @@ class Report(unittest.TestCase):
             self.assertEqual(outcomes.count("missing"), 1)
             md = open(os.path.join(study, "critical_diameter.md")).read()
             self.assertIn("2.724", md)
+            self.assertNotIn("Not a result", md)  # one version made every row
             # 8.4 um passed at both pressures: 1.4 ms at 500 Pa is 0.7 ms scaled to 1000 Pa
             t1000 = float(s6.divergent(8.4, 0.5, 0.6, 3.8, 1.0))
             self.assertIn(f"| 8.4 | {t1000:.4f} | 0.7000 | {0.7 / t1000:.3f} |", md)
@@ -333,6 +335,27 @@ class Report(unittest.TestCase):
                 cap = {(r["p_in_Pa"], r["d_c_um"]): r["t_max_ms"] for r in csv.DictReader(f)}
             self.assertEqual(cap[("1000", "2.8")], "2.4")  # the run's time cap, read from its scene
             self.assertEqual(cap[("1000", "3.6")], "")     # a scene without run.end_time: none
+
+    def test_a_table_of_several_versions_or_a_dirty_tree_is_not_a_result(self):
+        # MODEL.md: a published result is made by one committed version; the report says so in
+        # its first lines and across both figures, and names what is wrong
+        cases = ((("abc1234", "abc1234"), None),
+                 (("abc1234", "def5678"), "2 program versions made its rows"),
+                 (("abc1234-dirty", "abc1234-dirty"), "an uncommitted tree (-dirty) made it"),
+                 (("abc1234", "abc1234-dirty"), "2 program versions made its rows; 1 of them an uncommitted tree (-dirty)"),
+                 (("abc1234", None), "1 row records no version"))
+        for versions, why in cases:
+            with tempfile.TemporaryDirectory() as study:
+                write_run(study, 1000, 8.4, "passed", 0.6, version=versions[0])
+                write_run(study, 1000, 6.8, "passed", 0.7, version=versions[1])
+                s6.report(study, [1000], 0.1, "test")
+                md = open(os.path.join(study, "critical_diameter.md")).read()
+                head = md.split("\n\n")[1]
+                if why is None:
+                    self.assertNotIn("Not a result", md, versions)
+                else:
+                    self.assertTrue(head.startswith(f"**Not a result: {why}"), (versions, head))
+                self.assertEqual(s6.provenance([{"version": v or "", "outcome": "passed"} for v in versions]), why)
 
     def test_an_unstable_run_inside_the_bracket_is_named(self):
         import csv
