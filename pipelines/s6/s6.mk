@@ -29,6 +29,8 @@ S6_SET       ?=
 # directories are not in this study (raw outputs gone), so the grid runs it covers are not run
 # again; the report marks them (source column)
 S6_PREVIOUS  ?=
+# 1: count S6_PREVIOUS rows whatever version made them (default: only the rows of this version)
+S6_PREVIOUS_ANY_VERSION ?=
 LAUNCHER     ?= local
 RUN_THREADS  ?= 2
 # pressures bisected at once: 1 on the local shell, all under Slurm
@@ -52,13 +54,13 @@ define s6_preset
 S6_ARGS_$(1) = --study $(RESULTS)/s6-$(1) --scene $(S6_DIR)/s6_$(1).toml --membrane $(2) \
   --solver $(FLOWSOLVER) --tmax $(S6_TMAX) $(if $(S6_R),--corner-radius $(S6_R)) $(if $(S6_PB),--background-pressure $(S6_PB)) $(foreach s,$(S6_SET),--set $(s))
 $(RESULTS)/s6-$(1)/critical_diameter.csv: $(foreach p,$(S6_PRESSURES),$(foreach d,$(S6_DIAMETERS),$(RESULTS)/s6-$(1)/p_$(p)/d_$(d)/done)) $(S6_DIR)/s6.py FORCE $(if $(filter 1,$(S6_BISECT)),| $(2) $(FLOWSOLVER))
-	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS))))
-	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
+	$(if $(filter 1,$(S6_BISECT)),$(S6PY) bisect $$(S6_ARGS_$(1)) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --jobs $(S6_JOBS) --levels $(S6_BISECT_LEVELS) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)) $(if $(filter 1,$(S6_PREVIOUS_ANY_VERSION)),--previous-any-version)))
+	$(S6PY) report --study $(RESULTS)/s6-$(1) --pressures "$(S6_PRESSURES)" --tol $(S6_TOL) --preset $(1) --fit-b $(S6_FIT_B) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)) $(if $(filter 1,$(S6_PREVIOUS_ANY_VERSION)),--previous-any-version))
 endef
 # $(1): preset, $(2): membrane file, $(3): p_in, $(4): d_c
 define s6_run
 $(RESULTS)/s6-$(1)/p_$(3)/d_$(4)/done: $(S6_DIR)/s6_$(1).toml | $(2) $(FLOWSOLVER)
-	$(S6PY) run $$(S6_ARGS_$(1)) --pressure $(3) --diameter $(4) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)))
+	$(S6PY) run $$(S6_ARGS_$(1)) --pressure $(3) --diameter $(4) $(if $(S6_PREVIOUS),--previous $(abspath $(S6_PREVIOUS)) $(if $(filter 1,$(S6_PREVIOUS_ANY_VERSION)),--previous-any-version))
 endef
 S6_MEMBRANE_quick := $(RESULTS)/s0-quick/rbc.h5
 S6_MEMBRANE_smoke := $(RESULTS)/s0-quick/rbc.h5

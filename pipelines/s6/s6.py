@@ -346,6 +346,42 @@ def read_previous(path):
     return out
 
 
+def same_version(previous, version, any_version, path):
+    """The earlier report's rows that this program version may count (one version per table:
+    #33): those made by `version`, or every row with `any_version` (S6_PREVIOUS_ANY_VERSION=1).
+    The rows left out are named in one line on stdout."""
+    if previous is None or any_version:
+        return previous
+    kept, dropped = {}, []
+    for p, rows in previous.items():
+        for r in rows:
+            (kept.setdefault(p, []) if version and r["version"] == version else dropped).append(r)
+    if dropped:
+        others = sorted({r["version"] or "no version" for r in dropped})
+        print(f"s6: {path}: {len(dropped)} earlier row{'s' if len(dropped) != 1 else ''} left out: made by "
+              f"{', '.join(others)}, not {version or 'one version of this study'} "
+              "(S6_PREVIOUS_ANY_VERSION=1 counts them; the table is then mixed)", flush=True)
+    return kept
+
+
+def solver_version(solver):
+    """The version line of a flowsolver binary (as its outputs record it)."""
+    try:
+        out = subprocess.run([solver, "--version"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        raise SystemExit(f"s6: {solver}: cannot run it for its version ({e})")
+    line = out.stdout.strip().splitlines()[0] if out.stdout.strip() else ""
+    if out.returncode != 0 or not line:
+        raise SystemExit(f"s6: {solver} --version: exit {out.returncode}, no version line")
+    return line
+
+
+def study_version(study, pressures):
+    """The one version that made this study's own finished runs at these pressures, or None."""
+    versions = {r["version"] for p in pressures for r in runs_at(study, p) if r["outcome"] != "missing"}
+    return versions.pop() if len(versions) == 1 else None
+
+
 # ---------------------------------------------------------------------------------------------
 # bisection
 
@@ -805,11 +841,16 @@ def main(argv):
     rep.add_argument("--fit-b", default="1", help="the fit's exponent b, or 'free'")
     for sp in (r, b, rep):
         sp.add_argument("--previous", default="",
-                        help="an earlier report's times.csv: its rows count for the runs whose directories are not here")
+                        help="an earlier report's times.csv: its rows count for the runs whose directories are not here, "
+                             "those made by this version (run, bisect: the solver's; report: this study's runs')")
+        sp.add_argument("--previous-any-version", action="store_true",
+                        help="count the earlier rows whatever version made them (the table is then mixed)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         if a.previous:
-            earlier = previous_row(read_previous(a.previous), a.study, a.pressure, a.diameter)
+            prev = same_version(read_previous(a.previous), None if a.previous_any_version else solver_version(a.solver),
+                                a.previous_any_version, a.previous)
+            earlier = previous_row(prev, a.study, a.pressure, a.diameter)
             if earlier is not None:
                 print(f"s6: p_in {fmt(a.pressure)} Pa, d_c {fmt(a.diameter)} um: not run, {earlier['outcome']} "
                       f"in {earlier['source']}", flush=True)
@@ -822,6 +863,9 @@ def main(argv):
             raise SystemExit(f"s6: S6_BISECT_LEVELS must be 1 to 4 (up to 15 runs per wave), got {a.levels}")
         ps = numbers(a.pressures, "S6_PRESSURES")
         previous = read_previous(a.previous) if a.previous else None
+        if previous is not None:
+            previous = same_version(previous, None if a.previous_any_version else solver_version(a.solver),
+                                    a.previous_any_version, a.previous)
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
             list(ex.map(lambda p: bisect_pressure(a, p, previous), ps))
         return 0
@@ -834,8 +878,12 @@ def main(argv):
             fit_b = -1.0
         if not (fit_b > 0) or math.isinf(fit_b):
             raise SystemExit(f"s6: S6_FIT_B must be a positive number or 'free', got '{a.fit_b}'")
-    report(a.study, numbers(a.pressures, "S6_PRESSURES"), a.tol, a.preset, fit_b,
-           read_previous(a.previous) if a.previous else None)
+    pressures = numbers(a.pressures, "S6_PRESSURES")
+    previous = read_previous(a.previous) if a.previous else None
+    if previous is not None:
+        previous = same_version(previous, None if a.previous_any_version else study_version(a.study, pressures),
+                                a.previous_any_version, a.previous)
+    report(a.study, pressures, a.tol, a.preset, fit_b, previous)
     return 0
 
 

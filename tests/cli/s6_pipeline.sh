@@ -23,8 +23,10 @@ bisect_line=$(echo "$plan" | grep -n "s6.py bisect" | head -n 1 | cut -d: -f1)
   || { echo "FAIL: the bisection from S6_PREVIOUS does not make the rest shape first"; echo "$plan" | tail -n 20; exit 1; }
 echo "ok: a bisection from S6_PREVIOUS alone makes the rest shape first"
 # The grid runs that an earlier report covers are not run again: the report is made from its rows.
+# (the rows were made by version "v", so only with S6_PREVIOUS_ANY_VERSION=1: by default an earlier
+# row counts only when this version made it, test_s6's Report.test_earlier_rows_of_another_version_*)
 make -C "$src/pipelines" s6-smoke BUILD="$build" RESULTS="$work" S6_PRESSURES=350 S6_DIAMETERS="8.4 2.8" S6_BISECT=0 \
-     S6_PREVIOUS="$work/previous.csv" > "$work/make0.log" 2>&1 || { tail -n 40 "$work/make0.log"; exit 1; }
+     S6_PREVIOUS="$work/previous.csv" S6_PREVIOUS_ANY_VERSION=1 > "$work/make0.log" 2>&1 || { tail -n 40 "$work/make0.log"; exit 1; }
 [[ ! -e $work/s6-smoke/p_350 ]] || { echo "FAIL: a run covered by S6_PREVIOUS was started"; exit 1; }
 [[ $(grep -c "not run, .* in $work/previous.csv" "$work/make0.log") -eq 2 ]] \
   || { echo "FAIL: not both grid runs were taken from S6_PREVIOUS"; tail -n 20 "$work/make0.log"; exit 1; }

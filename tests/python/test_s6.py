@@ -1,4 +1,5 @@
 """Tests of pipelines/s6/s6.py (issue #11): the divergent fit, the bisection, the report."""
+import csv
 import math
 import subprocess
 import os
@@ -498,7 +499,12 @@ class Report(unittest.TestCase):
             prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
             with open(prev, "w") as f:
                 f.write(f"{header}\n1000,4,passed,2.04639,7947.0,v,1000,2.4\n1000,3.8,unstable,,614,v,1000,2.4\n")
-            common = ["--study", study, "--solver", os.path.join(tmp, "no-such-solver"), "--scene", "s.toml",
+            # a solver that says it is version "v" (the rows' version) and fails to run
+            solver = os.path.join(tmp, "solver")
+            with open(solver, "w") as f:
+                f.write('#!/bin/sh\nif [ "$1" = --version ]; then echo v; exit 0; fi\nexit 1\n')
+            os.chmod(solver, 0o755)
+            common = ["--study", study, "--solver", solver, "--scene", "s.toml",
                       "--membrane", "m.h5", "--tmax", "2.4", "--pressure", "1000", "--previous", prev]
             for d in ("4", "3.8"):  # covered (passed, unstable): nothing is run, nothing is made
                 self.assertEqual(s6.main(["run", "--diameter", d] + common), 0)
@@ -509,6 +515,48 @@ class Report(unittest.TestCase):
             # a finished run here is this study's: the earlier row does not stand in for it
             write_run(study, 1000, 4.0, "passed", 2.0)
             self.assertIsNone(s6.previous_row(s6.read_previous(prev), study, 1000, 4.0))
+
+    def test_earlier_rows_of_another_version_count_only_when_told(self):
+        # one version per table (#33): an earlier row counts only when the version that would run
+        # (the solver's) or that made this study's runs (report) made it, unless
+        # --previous-any-version (S6_PREVIOUS_ANY_VERSION=1)
+        import contextlib
+        import io
+        header = ",".join(s6.PREVIOUS_COLUMNS)
+        with tempfile.TemporaryDirectory() as tmp:
+            prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
+            with open(prev, "w") as f:
+                f.write(f"{header}\n1000,4,passed,2.04639,7947.0,w,1000,2.4\n1000,6,passed,1.2,50,v,1000,2.4\n")
+            solver = os.path.join(tmp, "solver")
+            with open(solver, "w") as f:
+                f.write('#!/bin/sh\nif [ "$1" = --version ]; then echo v; exit 0; fi\nexit 1\n')
+            os.chmod(solver, 0o755)
+            common = ["--study", study, "--solver", solver, "--scene", "s.toml", "--membrane", "m.h5", "--tmax", "2.4",
+                      "--pressure", "1000", "--previous", prev]
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                self.assertNotEqual(s6.main(["run", "--diameter", "4"] + common), 0)  # made by w: run again
+            self.assertIn("1 earlier row left out: made by w, not v", out.getvalue())
+            self.assertEqual(s6.main(["run", "--diameter", "6"] + common), 0)  # made by v: not run
+            self.assertFalse(os.path.exists(os.path.join(s6.run_dir(study, 1000, 6.0), "launch.log")))
+            shutil_rm = __import__("shutil").rmtree
+            shutil_rm(s6.run_dir(study, 1000, 4.0))
+            self.assertEqual(s6.main(["run", "--diameter", "4", "--previous-any-version"] + common), 0)
+            # report: this study's own runs were made by v; the w row is left out unless told
+            write_run(study, 1000, 8.4, "passed", 0.6, version="v")
+            rep = ["report", "--study", study, "--pressures", "1000", "--previous", prev]
+            with contextlib.redirect_stdout(io.StringIO()):
+                s6.main(rep)
+            with open(os.path.join(study, "times.csv")) as f:
+                got = sorted(r["d_c_um"] for r in csv.DictReader(f))
+            self.assertEqual(got, ["6", "8.4"])
+            self.assertNotIn("Not a result", open(os.path.join(study, "critical_diameter.md")).read())
+            with contextlib.redirect_stdout(io.StringIO()):
+                s6.main(rep + ["--previous-any-version"])
+            with open(os.path.join(study, "times.csv")) as f:
+                got = sorted(r["d_c_um"] for r in csv.DictReader(f))
+            self.assertEqual(got, ["4", "6", "8.4"])
+            self.assertIn("Not a result: 2 program versions", open(os.path.join(study, "critical_diameter.md")).read())
 
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
