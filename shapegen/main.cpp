@@ -236,7 +236,9 @@ int main(int argc, char** argv) {
                           "membrane.bending=published", &shapegen::schema()},
                          [](const config::Config& given) {
                            config::Config cfg = given;
-                           shapegen::apply_membrane_set(cfg);  // the set's values, echoed into the outputs
+                           // the set's values, echoed into the outputs; a given key that departs from the set is said
+                           for (const auto& line : shapegen::apply_membrane_set(cfg))
+                             std::printf("membrane.model = physiological: %s\n", line.c_str());
                            return run(cfg);
                          });
 }

@@ -1,5 +1,9 @@
 #include "membrane_set.hpp"
 
+#include <sstream>
+#include <type_traits>
+#include <variant>
+
 #include <stdexcept>
 
 #include "rbc/units.hpp"
@@ -30,11 +34,37 @@ const std::vector<SetValue>& physiological_values() {
   return v;
 }
 
-void apply_membrane_set(config::Config& cfg) {
+namespace {
+std::string value_text(const config::Value& v) {
+  return std::visit(
+      [](const auto& x) -> std::string {
+        using X = std::decay_t<decltype(x)>;
+        std::ostringstream s;
+        if constexpr (std::is_same_v<X, std::string>) s << '"' << x << '"';
+        else if constexpr (std::is_same_v<X, bool>) s << (x ? "true" : "false");
+        else s << x;
+        return s.str();
+      },
+      v);
+}
+}  // namespace
+
+std::vector<std::string> apply_membrane_set(config::Config& cfg) {
+  std::vector<std::string> overridden;
   const MembraneSet set = parse_membrane_set(cfg.string("membrane.model"));
-  if (set == MembraneSet::seed) return;
-  for (const auto& [key, value] : physiological_values())
-    if (!cfg.is_set(key)) cfg.resolve(key, value, "membrane.model = physiological");
+  if (set == MembraneSet::seed) return overridden;
+  for (const auto& [key, value] : physiological_values()) {
+    if (!cfg.is_set(key)) {
+      cfg.resolve(key, value, "membrane.model = physiological");
+      continue;
+    }
+    const config::Value given = std::holds_alternative<std::string>(value) ? config::Value(cfg.string(key))
+                                                                           : config::Value(cfg.real(key));
+    if (given != value)
+      overridden.push_back(std::string(key) + " = " + value_text(given) + ", given, instead of the physiological set's " +
+                           value_text(value));
+  }
+  return overridden;
 }
 
 MembraneModuli moduli_from_config(const config::Config& cfg) {

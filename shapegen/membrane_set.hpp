@@ -31,7 +31,10 @@ const std::vector<SetValue>& physiological_values();
 
 // Resolves membrane.model into cfg: each key the set fixes takes the set's value unless it was
 // given (file or --set). The resolved config, echoed into every output, then says what ran.
-void apply_membrane_set(config::Config& cfg);
+// Returns one line per given key whose value differs from the set's ("membrane.K_A = 0.002,
+// given, instead of the physiological set's 0.45"): a study preset that pins the seed set's
+// moduli would otherwise make a hybrid membrane without a word (shapegen prints them).
+std::vector<std::string> apply_membrane_set(config::Config& cfg);
 
 // The moduli of the config's membrane keys (after apply_membrane_set): kappa > 0 sets K_B =
 // kappa / c (c = helfrich_kappa_per_KB(), the helfrich form's kappa per K_B).

@@ -148,3 +148,7 @@ set_tests_properties(stretch_physiological PROPERTIES LABELS cli)
 add_test(NAME movie_renders_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview/movie_test.sh
          $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(movie_renders_run PROPERTIES LABELS paraview RESOURCE_LOCK xvfb)
+# Issue #31: the physiological set in flow (a straight tube, 0.2 ms): volume, area, wrong side
+add_test(NAME physiological_tube COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/physiological_tube.sh
+         $<TARGET_FILE:shapegen> $<TARGET_FILE:flowsolver> ${CMAKE_SOURCE_DIR})
+set_tests_properties(physiological_tube PROPERTIES LABELS "cells;cli" PROCESSORS 2 COST 200 TIMEOUT 900)

@@ -22,8 +22,12 @@ TEST(MembraneSet, SeedLeavesTheSchemaDefaults) {
 }
 
 TEST(MembraneSet, PhysiologicalResolvesItsKeysAndAGivenKeyOverrides) {
-  auto cfg = config::Config::load(shapegen::schema(), "", {"membrane.model=physiological", "membrane.K_a=0.05"});
-  shapegen::apply_membrane_set(cfg);
+  auto cfg = config::Config::load(shapegen::schema(), "", {"membrane.model=physiological", "membrane.K_a=0.05",
+                                                           "membrane.K_A=0.45"});
+  const auto said = shapegen::apply_membrane_set(cfg);
+  // the given key that departs from the set is said; one given at the set's value is not
+  ASSERT_EQ(said.size(), 1u);
+  EXPECT_EQ(said[0], "membrane.K_a = 0.05, given, instead of the physiological set's 0.03");
   EXPECT_EQ(cfg.string("membrane.stretching"), "wlc-pow");
   EXPECT_DOUBLE_EQ(cfg.real("membrane.mu0"), 6.3e-6);
   EXPECT_DOUBLE_EQ(cfg.real("membrane.kappa"), 2.4e-19);
