@@ -174,7 +174,7 @@ TEST(SceneSections, CapillaryPlasma) {
                   "capillary.constriction_diameter=5", "capillary.corner_radius=2", "capillary.constriction_x=6",
                   "sph.dp=0.5", "drive.inlet_pressure=2000", "drive.outlet_pressure=500"},
                  {}, "capillary"),
-         {"d268805708d111ac", "8edb7a1e0b7d9c21", "9bfdb88fb13883a8", "3109c2d87e65d01a", "9bfdb88fb13883a8 02fa66b57ead9a32", "be727b9eabd6b972"});
+         {"d268805708d111ac", "9695f98732b26851", "9bfdb88fb13883a8", "3109c2d87e65d01a", "9bfdb88fb13883a8 02fa66b57ead9a32", "be727b9eabd6b972"});
 }
 
 TEST(SceneSections, CapillaryTrainOfCellsWithSubsteps) {
@@ -183,7 +183,7 @@ TEST(SceneSections, CapillaryTrainOfCellsWithSubsteps) {
                   "cells.kb_scales=1 2", "cells.area_scale=1.5", "sph.viscosity_substeps=true",
                   "cells.membrane_file=" + membrane(), "run.stop_when=first_cell_at_narrowest"},
                  {fs::path(membrane()).parent_path().string()}, "train"),
-         {"827497aca712746e", "c5d26fbc74338661", "b1350583436c20f0", "00ae12d659bc4941", "c60d402fc88c11a0 16548118076ec055", "d8e05a56a03f68ec"});
+         {"827497aca712746e", "53852897186b2c85", "b1350583436c20f0", "00ae12d659bc4941", "c60d402fc88c11a0 16548118076ec055", "d8e05a56a03f68ec"});
 }
 
 TEST(SceneSections, ChannelShearWithCell) {
@@ -191,7 +191,7 @@ TEST(SceneSections, ChannelShearWithCell) {
                   "channel.shear_stress=2", "run.end_strain=0.5", "sph.dp=0.5", "cells.layout=single",
                   "cells.axis=z", "cells.kb_scale=3", "cells.membrane_file=" + membrane()},
                  {fs::path(membrane()).parent_path().string()}, "channel_cell"),
-         {"bc04392a483660ff", "dc0ac1258142e77a", "6e6048724967e27b", "5856792db6304944", "f61eb5d2c1a9c46e feacee4e77851f27", "b926edbd88393aac"});
+         {"bc04392a483660ff", "90547d6591f88cc6", "6e6048724967e27b", "5856792db6304944", "f61eb5d2c1a9c46e feacee4e77851f27", "b926edbd88393aac"});
 }
 
 TEST(SceneSections, ChannelPlatesNoCells) {
@@ -199,7 +199,7 @@ TEST(SceneSections, ChannelPlatesNoCells) {
                   "channel.plate_velocity=0.01", "channel.initial_shear=false", "sph.dp=0.5",
                   "sph.sound_speed=3", "sph.precision=double", "drive.inlet_pressure=0"},
                  {}, "channel"),
-         {"b7408a542060df53", "6e3af12f26f176ff", "38cab1e72a381626", "ac322ef5ad9646fe", "38cab1e72a381626 339995a050574128", "81b762e090386ba0"});
+         {"b7408a542060df53", "44c37cb7e2b37683", "38cab1e72a381626", "ac322ef5ad9646fe", "38cab1e72a381626 339995a050574128", "81b762e090386ba0"});
 }
 
 TEST(SceneSections, SurfaceFileWithListOfCells) {
@@ -223,5 +223,5 @@ TEST(SceneSections, SurfaceFileWithListOfCells) {
                   "cells.layout=list", "cells.centers=6 0 0; 14 0.3 0", "cells.axes=1 0 0; 1 0.2 0",
                   "cells.membrane_file=" + membrane(), "cells.contact_model=nodes"},
                  {fs::canonical(dir).string(), fs::path(membrane()).parent_path().string()}, "surface"),
-         {"3e8c081d5bc6067b", "aaadc6611ed25dd3", "30de4e6a9da0264e", "fad634660eacd8a7", "a0bdf09c9223736c f235a2fc49726621", "1476dbcb1efa80a2"});
+         {"3e8c081d5bc6067b", "0785338627c9d7d7", "30de4e6a9da0264e", "fad634660eacd8a7", "a0bdf09c9223736c f235a2fc49726621", "1476dbcb1efa80a2"});
 }
