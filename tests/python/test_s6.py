@@ -199,6 +199,21 @@ def write_run(study, p, d, outcome, t_outlet, wall=12.5, unstable=False, end_tim
             f.write(f"\n[run]\nend_time = {end_time}\n")
 
 
+def fake_solver(tmp, version="v"):
+    """A flowsolver stand-in that reports `version` for --version and fails to run anything."""
+    solver = os.path.join(tmp, "solver")
+    with open(solver, "w") as f:
+        f.write(f'#!/bin/sh\nif [ "$1" = --version ]; then echo {version}; exit 0; fi\nexit 1\n')
+    os.chmod(solver, 0o755)
+    return solver
+
+
+def run_args(study, solver, prev):
+    """s6.py run's arguments at 1000 Pa but the diameter, with an earlier report."""
+    return ["--study", study, "--solver", solver, "--scene", "s.toml", "--membrane", "m.h5", "--tmax", "2.4",
+            "--pressure", "1000", "--previous", prev]
+
+
 class PassageLimit(unittest.TestCase):
     def test_capsule_and_sphere(self):
         r, L = 1.3, 10.0
@@ -499,13 +514,7 @@ class Report(unittest.TestCase):
             prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
             with open(prev, "w") as f:
                 f.write(f"{header}\n1000,4,passed,2.04639,7947.0,v,1000,2.4\n1000,3.8,unstable,,614,v,1000,2.4\n")
-            # a solver that says it is version "v" (the rows' version) and fails to run
-            solver = os.path.join(tmp, "solver")
-            with open(solver, "w") as f:
-                f.write('#!/bin/sh\nif [ "$1" = --version ]; then echo v; exit 0; fi\nexit 1\n')
-            os.chmod(solver, 0o755)
-            common = ["--study", study, "--solver", solver, "--scene", "s.toml",
-                      "--membrane", "m.h5", "--tmax", "2.4", "--pressure", "1000", "--previous", prev]
+            common = run_args(study, fake_solver(tmp), prev)  # the solver says it is version "v", the rows
             for d in ("4", "3.8"):  # covered (passed, unstable): nothing is run, nothing is made
                 self.assertEqual(s6.main(["run", "--diameter", d] + common), 0)
                 self.assertFalse(os.path.exists(s6.run_dir(study, 1000, float(d))))
@@ -527,12 +536,7 @@ class Report(unittest.TestCase):
             prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
             with open(prev, "w") as f:
                 f.write(f"{header}\n1000,4,passed,2.04639,7947.0,w,1000,2.4\n1000,6,passed,1.2,50,v,1000,2.4\n")
-            solver = os.path.join(tmp, "solver")
-            with open(solver, "w") as f:
-                f.write('#!/bin/sh\nif [ "$1" = --version ]; then echo v; exit 0; fi\nexit 1\n')
-            os.chmod(solver, 0o755)
-            common = ["--study", study, "--solver", solver, "--scene", "s.toml", "--membrane", "m.h5", "--tmax", "2.4",
-                      "--pressure", "1000", "--previous", prev]
+            common = run_args(study, fake_solver(tmp), prev)
             out = io.StringIO()
             with contextlib.redirect_stdout(out):
                 self.assertNotEqual(s6.main(["run", "--diameter", "4"] + common), 0)  # made by w: run again
