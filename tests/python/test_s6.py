@@ -208,6 +208,14 @@ def fake_solver(tmp, version="v"):
     return solver
 
 
+def earlier_report(tmp, rows):
+    """An earlier report's times.csv in tmp with these rows (PREVIOUS_COLUMNS), and a study folder."""
+    prev = os.path.join(tmp, "times.csv")
+    with open(prev, "w") as f:
+        f.write(",".join(s6.PREVIOUS_COLUMNS) + "\n" + "".join(r + "\n" for r in rows))
+    return prev, os.path.join(tmp, "study")
+
+
 def run_args(study, solver, prev):
     """s6.py run's arguments at 1000 Pa but the diameter, with an earlier report."""
     return ["--study", study, "--solver", solver, "--scene", "s.toml", "--membrane", "m.h5", "--tmax", "2.4",
@@ -509,11 +517,8 @@ class Report(unittest.TestCase):
             self.assertIn("'1000' and '1000' are the same value", str(e.exception))
 
     def test_a_grid_run_covered_by_an_earlier_report_is_not_run(self):
-        header = ",".join(s6.PREVIOUS_COLUMNS)
         with tempfile.TemporaryDirectory() as tmp:
-            prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
-            with open(prev, "w") as f:
-                f.write(f"{header}\n1000,4,passed,2.04639,7947.0,v,1000,2.4\n1000,3.8,unstable,,614,v,1000,2.4\n")
+            prev, study = earlier_report(tmp, ["1000,4,passed,2.04639,7947.0,v,1000,2.4", "1000,3.8,unstable,,614,v,1000,2.4"])
             common = run_args(study, fake_solver(tmp), prev)  # the solver says it is version "v", the rows
             for d in ("4", "3.8"):  # covered (passed, unstable): nothing is run, nothing is made
                 self.assertEqual(s6.main(["run", "--diameter", d] + common), 0)
@@ -531,11 +536,8 @@ class Report(unittest.TestCase):
         # --previous-any-version (S6_PREVIOUS_ANY_VERSION=1)
         import contextlib
         import io
-        header = ",".join(s6.PREVIOUS_COLUMNS)
         with tempfile.TemporaryDirectory() as tmp:
-            prev, study = os.path.join(tmp, "times.csv"), os.path.join(tmp, "study")
-            with open(prev, "w") as f:
-                f.write(f"{header}\n1000,4,passed,2.04639,7947.0,w,1000,2.4\n1000,6,passed,1.2,50,v,1000,2.4\n")
+            prev, study = earlier_report(tmp, ["1000,4,passed,2.04639,7947.0,w,1000,2.4", "1000,6,passed,1.2,50,v,1000,2.4"])
             common = run_args(study, fake_solver(tmp), prev)
             out = io.StringIO()
             with contextlib.redirect_stdout(out):
