@@ -809,6 +809,22 @@ def numbers(text, what):
     return canon.numbers(text, what, "s6")
 
 
+def finite(low, what):
+    """An argparse type: a finite number above `low` (>= 0 when low is None), else a clear error
+    (float() alone takes 'nan' and 'inf')."""
+    def parse(text):
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        ok = math.isfinite(x) and (x >= 0 if low is None else x > low)
+        if not ok:
+            raise argparse.ArgumentTypeError(f"{what}: expected a finite number {'>= 0' if low is None else f'> {low:g}'}, "
+                                             f"got '{text}'")
+        return x
+    return parse
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -817,15 +833,15 @@ def main(argv):
     runopts.add_argument("--solver", required=True)
     runopts.add_argument("--scene", required=True)
     runopts.add_argument("--membrane", required=True)
-    runopts.add_argument("--tmax", type=float, required=True, help="T_max at 1000 Pa (ms); scaled by 1000 / p_in")
-    runopts.add_argument("--inlet-diameter", type=float, default=10.0, help="d_i (um), for R = d_i - d_c")
-    runopts.add_argument("--corner-radius", type=float, default=None, help="a fixed R (um) instead of d_i - d_c")
-    runopts.add_argument("--background-pressure", type=float, default=None,
+    runopts.add_argument("--tmax", type=finite(0, "--tmax"), required=True, help="T_max at 1000 Pa (ms); scaled by 1000 / p_in")
+    runopts.add_argument("--inlet-diameter", type=finite(0, "--inlet-diameter"), default=10.0, help="d_i (um), for R = d_i - d_c")
+    runopts.add_argument("--corner-radius", type=finite(0, "--corner-radius"), default=None, help="a fixed R (um) instead of d_i - d_c")
+    runopts.add_argument("--background-pressure", type=finite(None, "--background-pressure"), default=None,
                          help="sph.background_pressure (Pa) of every run; default p_in")
     runopts.add_argument("--set", action="append", help="a further flowsolver key=value for every run")
     r = sub.add_parser("run", parents=[runopts])
-    r.add_argument("--pressure", type=float, required=True)
-    r.add_argument("--diameter", type=float, required=True)
+    r.add_argument("--pressure", type=finite(0, "--pressure"), required=True)
+    r.add_argument("--diameter", type=finite(0, "--diameter"), required=True)
     b = sub.add_parser("bisect", parents=[runopts])
     b.add_argument("--pressures", required=True)
     b.add_argument("--tol", type=float, default=0.1)

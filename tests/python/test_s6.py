@@ -1,5 +1,7 @@
 """Tests of pipelines/s6/s6.py (issue #11): the divergent fit, the bisection, the report."""
+import contextlib
 import csv
+import io
 import math
 import subprocess
 import os
@@ -563,6 +565,21 @@ class Report(unittest.TestCase):
                 got = sorted(r["d_c_um"] for r in csv.DictReader(f))
             self.assertEqual(got, ["4", "6", "8.4"])
             self.assertIn("Not a result: 2 program versions", open(os.path.join(study, "critical_diameter.md")).read())
+
+    def test_run_refuses_a_non_finite_or_non_positive_number(self):
+        # argparse's float takes 'nan' and 'inf': a run directory p_nan/d_2.8 was made
+        with tempfile.TemporaryDirectory() as tmp:
+            base = ["run", "--study", tmp, "--solver", "x", "--scene", "s.toml", "--membrane", "m.h5"]
+            for bad in (["--tmax", "2.4", "--pressure", "nan", "--diameter", "2.8"],
+                        ["--tmax", "2.4", "--pressure", "1000", "--diameter", "inf"],
+                        ["--tmax", "-1", "--pressure", "1000", "--diameter", "2.8"],
+                        ["--tmax", "2.4", "--pressure", "1000", "--diameter", "2.8", "--background-pressure", "-5"]):
+                err = io.StringIO()
+                with contextlib.redirect_stderr(err), self.assertRaises(SystemExit) as e:
+                    s6.main(base + bad)
+                self.assertEqual(e.exception.code, 2, bad)
+                self.assertIn("expected a finite number", err.getvalue(), bad)
+            self.assertEqual(os.listdir(tmp), [])
 
     def test_bad_pressure_list(self):
         with self.assertRaises(SystemExit):
