@@ -819,8 +819,8 @@ def finite(low, what):
             x = math.nan
         ok = math.isfinite(x) and (x >= 0 if low is None else x > low)
         if not ok:
-            raise argparse.ArgumentTypeError(f"{what}: expected a finite number {'>= 0' if low is None else f'> {low:g}'}, "
-                                             f"got '{text}'")
+            raise argparse.ArgumentTypeError(f"expected a finite number {'>= 0' if low is None else f'> {low:g}'}, "
+                                             f"got '{text}'")  # argparse names the option ({what})
         return x
     return parse
 
