@@ -200,6 +200,74 @@ class Base(unittest.TestCase):
 # ---------------------------------------------------------------------------------------------
 
 
+def membrane_h5(path, stretching="harmonic", K_S=1e-6, mu0=None, A0=4 * math.pi * 9.0):
+    """A membrane file's moduli and reference attributes as s1_case.py reads them (R = 3 um)."""
+    with h5py.File(path, "w") as h:
+        m = h.create_group("moduli")
+        m.attrs["stretching"] = stretching.encode()
+        m.attrs["K_S_N_per_m"] = K_S
+        if mu0 is not None:
+            m.attrs["mu0_N_per_m"] = mu0
+        h.create_group("reference").attrs["A0_um2"] = A0
+    return path
+
+
+class S1Case(Base):
+    def setUp(self):
+        super().setUp()
+        self.m = membrane_h5(os.path.join(self.tmp, "m.h5"))
+        self.scene = os.path.join(self.tmp, "s.toml")
+        with open(self.scene, "w") as f:
+            f.write("[fluid]\nplasma_viscosity = 0.002\n")
+
+    def test_good(self):
+        # harmonic: mu = sqrt(3) K_S / 4 = 0.4330 uN/m; R = 3 um; tau = Ca mu / R; eta_i = lambda eta_o
+        rc, out, err = run("s1_case", self.m, self.scene, 0.1, 5)
+        self.assertEqual(rc, 0, err)
+        self.assertEqual(out.strip(), "--set channel.shear_stress=0.01443375673 --set fluid.cytoplasm_viscosity=0.01")
+        membrane_h5(self.m, "wlc-pow", mu0=6.3e-6)  # wlc-pow: mu0; the scene's default eta_o 0.001 Pa s
+        with open(self.scene, "w") as f:
+            f.write("[sph]\ndp = 0.5\n")
+        rc, out, err = run("s1_case", self.m, self.scene, 1, 0.2)
+        self.assertEqual((rc, out.strip()), (0, "--set channel.shear_stress=2.1 --set fluid.cytoplasm_viscosity=0.0002"), err)
+
+    def test_bad_input(self):
+        self.refused(run("s1_case", self.m, self.scene, "nan", 5), "CA", "finite positive")
+        self.refused(run("s1_case", self.m, self.scene, 0.1, 0), "LAMBDA")
+        self.refused(run("s1_case", os.path.join(self.tmp, "none.h5"), self.scene, 0.1, 5), "none.h5")
+        self.refused(run("s1_case", self.m, self.scene, 0.1), "expected MEMBRANE_H5 SCENE_TOML CA LAMBDA")
+        with open(self.scene, "w") as f:
+            f.write("[fluid\n")
+        self.refused(run("s1_case", self.m, self.scene, 0.1, 5), "s.toml", "cannot read the scene")
+        with open(self.scene, "w") as f:
+            f.write("[fluid]\nplasma_viscosity = -1.0\n")
+        self.refused(run("s1_case", self.m, self.scene, 0.1, 5), "fluid.plasma_viscosity")
+        membrane_h5(self.m, "springs")
+        with open(self.scene, "w") as f:
+            f.write("")
+        self.refused(run("s1_case", self.m, self.scene, 0.1, 5), "moduli/stretching", "springs")
+        membrane_h5(self.m, A0=float("nan"))
+        self.refused(run("s1_case", self.m, self.scene, 0.1, 5), "A0_um2")
+
+    def test_summary_by_capillary_number(self):
+        # runs with their scene (viscosities, membrane file): Ca and lambda in the table, the
+        # measures against Ca in s1_ca_ca.png; two runs at one stress but two lambdas are two cases
+        dirs = []
+        for tau, lam in ((0.0144, 0.2), (0.0144, 5.0), (0.0433, 5.0)):
+            d = shear_dir(os.path.join(self.tmp, f"c_{tau}_{lam}"), tau, tau / 0.001)
+            with open(os.path.join(d, "scene.toml"), "w") as f:
+                f.write(f"[fluid]\nplasma_viscosity = 0.001\ncytoplasm_viscosity = {0.001 * lam}\n\n"
+                        f"[cells]\nmembrane_file = \"{self.m}\"\n")
+            dirs.append(d)
+        prefix = os.path.join(self.tmp, "s1_ca")
+        rc, out, err = run("s1_summary", prefix, *dirs)
+        self.assertEqual(rc, 0, err)
+        md = open(f"{prefix}.md").read()
+        self.assertIn("| 0.0144 | 0.0998 | 0.2 |", md)  # Ca = tau R / mu = 0.0144 x 3e-6 / 0.433e-6
+        self.assertIn("| 0.0433 | 0.3 | 5 |", md)
+        self.assertTrue(os.path.getsize(f"{prefix}_ca.png") > 0)
+
+
 class S1(Base):
     def setUp(self):
         super().setUp()
