@@ -40,7 +40,7 @@ for c in "${cases[@]}"; do
   "$solver" "$root/pipelines/s1/s1_quick.toml" --set cells.membrane_file="$membrane" --set run.output_dir="$dir" \
     --set channel.shear_stress=10 --set run.end_strain="${RBC_STRAIN:-0.5}" --set run.output_interval=0.005 \
     --set run.threads="${RBC_THREADS:-2}" "${sets[@]}" >"$dir.log" 2>&1 || rc=$?
-  wall=$(echo "$(date +%s.%N) - $start" | bc)
+  wall=$(python3 -c "import sys; print(float(sys.argv[1]) - float(sys.argv[2]))" "$(date +%s.%N)" "$start")
   read -r di v <<<"$(python3 - "$dir/cells.csv" <<'PY'
 import csv, sys
 try:
