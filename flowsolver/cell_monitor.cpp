@@ -299,11 +299,14 @@ bool CellMonitor::stop() const {
 }
 
 SteadyVerdict CellMonitor::steady_verdict() const {
+  if (verdict_rows_ == rows_.size()) return verdict_;
+  verdict_rows_ = rows_.size();
   std::vector<SteadySample> s;
   for (const auto& r : rows_)
     if (r.cell == 1 && std::isfinite(r.tt_rate) && std::isfinite(r.lw_xz) && std::isfinite(r.inclination_xy))
       s.push_back({r.time, r.tt_rate, r.lw_xz, r.inclination_xy});
-  return tank_treading_steady(s, scene_.cfg.real("run.steady_tolerance"));
+  verdict_ = tank_treading_steady(s, scene_.cfg.real("run.steady_tolerance"));
+  return verdict_;
 }
 
 double CellMonitor::time_to_stop() const {
@@ -555,6 +558,7 @@ void CellMonitor::load(const h5::Group& cg, const std::string& path) {
     throw io::IoError(path + ": /cells/rows is not " + std::to_string(w) + " values wide (" +
                       std::to_string(stored.size()) + " columns and " + std::to_string(names.size()) + " energy terms)");
   rows_.clear();
+  verdict_rows_ = static_cast<size_t>(-1);  // the cached verdict was of other rows
   for (size_t k = 0; !names.empty() && k + w <= rows.size(); k += w) {
     CellRow row{};
     for (size_t i = 0; i < stored.size(); ++i) stored[i]->set(row, rows[k + i]);

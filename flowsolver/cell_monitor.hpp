@@ -99,6 +99,7 @@ class CellMonitor {
   bool stop() const;
   // The leading cell's tank-treading verdict over the samples so far (steady_state.hpp, with
   // run.steady_tolerance); rows without the measures (an earlier version's) are left out.
+  // Computed again only when a sample has been added (stop() asks at every step).
   SteadyVerdict steady_verdict() const;
   // Estimated simulated time (us) to the stop rule's event, or a negative value where unknown.
   double time_to_stop() const;
@@ -117,6 +118,12 @@ class CellMonitor {
   void load(const h5::Group& g, const std::string& path);
 
   const std::vector<CellRow>& rows() const { return rows_; }
+
+ private:
+  mutable size_t verdict_rows_ = static_cast<size_t>(-1);  // rows_.size() when verdict_ was made
+  mutable SteadyVerdict verdict_;
+
+ public:
   const std::vector<CellTrack>& tracks() const { return tracks_; }
   const Reference& reference() const { return blocked_.reference(); }
 
